@@ -1,6 +1,6 @@
 """Gain scheduling of the RBC LQG across a Rayleigh-number step (Appendix B, IV.B).
 
-Units: DESIGN.md (length d, time d^2/kappa, Ra on the depth d).  2D DNS
+Units: docs/units.md (length d, time d^2/kappa, Ra on the depth d).  2D DNS
 ``RBCSuppress-v0`` (nx = 64, nz = 33, Pr = 7) from the steady rolls at Ra = 1e4, LQG on
 the env's own discrete model; at ``t_step`` the env steps Ra to 2e4 (``ra_schedule``,
 the wall temperature difference doubled).  Cases:

@@ -1,6 +1,6 @@
 """Green's function of the RBC LQG compensator (Appendix A, section 2.4).
 
-Units: DESIGN.md (length d, time d^2/kappa, temperature Delta T).  The compensator of
+Units: docs/units.md (length d, time d^2/kappa, temperature Delta T).  The compensator of
 :mod:`flowenvs.controllers.lqg` (Ra* = 1e4, Pr = 7, RBCSuppress-v0's discretisation:
 nz = 33, dt = 4e-4, SBDF2, env step 2e-3, sensors z = 0.2, 0.5, 0.8, decay_rate = 20)
 is, per wavenumber k, a discrete LTI map from the sensor readings y_j to the wall

@@ -1,6 +1,6 @@
 """Closed-loop linear stability margin in Ra of the RBC LQG versus k (Appendix C, Fig. 3).
 
-Units: DESIGN.md (length d, time d^2/kappa; Ra on the depth d, Ra_c = 1707.762).  For
+Units: docs/units.md (length d, time d^2/kappa; Ra on the depth d, Ra_c = 1707.762).  For
 each wavenumber k the LQG of :mod:`flowenvs.controllers.lqg` is designed at Ra* = 1e4 on
 the discrete model of RBCSuppress-v0 (nz = 33, dt = 4e-4, SBDF2, 5 solver steps per env
 step, sensors z = 0.2, 0.5, 0.8, lower-wall actuator, gamma = 0.1, beta = 1e3) and held

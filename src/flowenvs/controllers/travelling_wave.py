@@ -1,13 +1,13 @@
 """Open-loop travelling waves of wall blowing/suction (Min, Kang, Speyer & Kim).
 
-The law (DESIGN.md), with ``c`` in units of U_c (``c < 0`` travels upstream):
+The law (see docs/units.md), with ``c`` in units of U_c (``c < 0`` travels upstream):
 
     v_w(x, t) = a cos(alpha (x - c t)),
 
 varicose: ``v(x, -1) = +v_w``, ``v(x, +1) = -v_w`` (blowing at both walls at the same
 x); sinuous: ``v(x, +1) = +v_w``.  In 3D the wave is uniform in z.
 
-The controller is an *agent* (DESIGN.md principle 4): it sees only what any agent sees.
+The controller is an *agent* (see docs/architecture.md): it sees only what any agent sees.
 The observation of the channel envs holds no clock, so the controller keeps its own:
 it counts the env steps since ``episode_start`` (per batch member) and multiplies by
 the env's public control interval ``control_dt``.  Over env step ``k`` (0-based) the

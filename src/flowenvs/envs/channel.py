@@ -6,7 +6,7 @@ spaced points on the walls (zero net mass flux on each wall) and reads the wall 
 (and optionally the wall pressure); the goal is the least total power, pumping plus
 actuation, at the channel's constant flux.
 
-Units are those of DESIGN.md: length h (half height), velocity U_c (laminar centreline
+Units are those of docs/units.md: length h (half height), velocity U_c (laminar centreline
 velocity), time h / U_c, ``Re = U_c h / nu``; laminar drag D = 2.
 
 Every environment has a batched twin, a :class:`gymnasium.vector.VectorEnv` that
@@ -479,7 +479,7 @@ _DOC_COMMON = """
     Plane channel flow between no-slip walls at y = -1 and y = +1, periodic in x{z_text},
     driven at constant flux ``Q = int U dy = 4/3`` (laminar ``U = 1 - y^2``), at Reynolds
     number ``Re = U_c h / nu`` (2000).  Pseudo-spectral DNS (Fourier{fourier_text} x
-    Chebyshev, SBDF2 IMEX by default) in units of h, U_c and h / U_c (DESIGN.md).  The
+    Chebyshev, SBDF2 IMEX by default) in units of h, U_c and h / U_c (docs/units.md).  The
     actuator is wall-normal blowing/suction with zero net mass flux on each wall; sensors
     read the wall shear.  The drag is ``D = (dU/dy|_-1 - dU/dy|_+1) / 2`` (laminar 2).  The
     task (Min, Kang, Speyer & Kim): the least total power, pumping plus actuation, at this

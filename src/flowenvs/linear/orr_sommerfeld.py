@@ -288,7 +288,7 @@ class StateSpace:
         State ``x = [z ; g]``: ``z`` the coordinates of the homogeneous part of
         ``[v | eta]`` in the basis ``Z`` and ``g`` the wall-normal velocities at the
         actuated walls; the input ``u = dg/dt`` is the rate of the wall transpiration
-        (lifting, NUMERICS.md).  The nodal state is ``[v | eta] = Z z + P g``.
+        (lifting, docs/numerics.md).  The nodal state is ``[v | eta] = Z z + P g``.
     Z, P : arrays
         Basis of the constrained subspace and the lifting profiles (columns: Hermite
         cubics with unit wall value and zero slope, e.g. ``(1 - y)^2 (2 + y) / 4``).

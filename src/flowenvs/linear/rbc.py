@@ -1,6 +1,6 @@
 """Linear stability of the Rayleigh-Benard conduction state, with and without feedback.
 
-Units (DESIGN.md): length d (the layer depth, walls at z = 0 and z = 1), time
+Units (docs/units.md): length d (the layer depth, walls at z = 0 and z = 1), time
 d^2/kappa (thermal diffusion time), temperature Delta T.  ``Ra`` is based on the
 depth d, so the uncontrolled rigid-rigid layer goes unstable at Ra_c = 1707.762,
 k_c = 3.1163.

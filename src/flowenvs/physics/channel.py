@@ -1,6 +1,6 @@
 """Plane channel flow with wall blowing/suction (Lee, Cortelezzi, Kim & Speyer; Min et al.).
 
-Units (DESIGN.md): length h (channel half height), velocity U_c (laminar centreline
+Units (docs/units.md): length h (channel half height), velocity U_c (laminar centreline
 velocity), time h / U_c, pressure rho U_c^2; ``Re = U_c h / nu`` (2000 by default).
 Walls at y = -1 and y = +1, periodic in x (streamwise, period ``Lx = 2 pi / alpha``)
 and, in 3D, in z (spanwise, ``Lz = 2 pi / beta``).  The flow is driven at constant
@@ -27,7 +27,7 @@ perturbation ``U'(y)`` in the v system and, in 3D, ``W'(y)`` in the eta system,
     dU'/dt = (1/Re) U'' + <H_x> + Pi_x(t),     U'(+-1) = 0,
 
 with the pressure-gradient perturbation ``Pi_x`` chosen every step so that the flux of
-``U'`` is exactly zero (influence solution ``U' = U_p + lambda U_1``, NUMERICS.md); the
+``U'`` is exactly zero (influence solution ``U' = U_p + lambda U_1``, docs/numerics.md); the
 same for ``W'``.
 
 The full streamwise mean velocity is ``U(y) = 1 - y^2 + U'(y)``.

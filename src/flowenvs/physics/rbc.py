@@ -1,6 +1,6 @@
 """Rayleigh-Benard convection with a lower-wall thermal actuator (Or & Speyer).
 
-Units (DESIGN.md): length d, time d^2/kappa, velocity kappa/d, temperature Delta T.
+Units (docs/units.md): length d, time d^2/kappa, velocity kappa/d, temperature Delta T.
 With theta the perturbation of the conduction profile ``T = 1 - z``,
 
     Pr^-1 (du/dt + u.grad u) = -grad pi + Ra theta e_z + lap u,
