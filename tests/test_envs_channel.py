@@ -1,4 +1,4 @@
-"""API conformance of the channel environments (tier 3 of DESIGN.md), and the physics
+"""API conformance of the channel environments (tier 3 of the test tiers, docs/adding-a-plant.md), and the physics
 they must keep: check_env on every channel id, seeded determinism, pickling, VectorEnv ==
 N single envs (gymnasium's own SyncVectorEnv) through autoresets, bad input, divergence
 handling, clipping, the laminar fixed point and the reward's energy bookkeeping.  Small
@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pickle
 import warnings
+from dataclasses import FrozenInstanceError
 
 import gymnasium as gym
 import numpy as np
@@ -115,7 +116,7 @@ def test_default_spaces_and_config():
     assert ChannelDragConfig(walls="lower").action_shape == (32,)
     assert ChannelDrag3DConfig(walls="upper", observe_pressure=True, nx=32).observation_shape == (4, 16, 16)
     cfg = ChannelDragConfig()
-    with pytest.raises(Exception):
+    with pytest.raises(FrozenInstanceError, match="cannot assign to field 'Re'"):
         cfg.Re = 1.0
     assert cfg.reference_power == pytest.approx(8.0 / (3.0 * 2000.0))
 

@@ -123,34 +123,37 @@ def _dns_vs_model(scheme, j, N=5, J=100, amp=1e-12, nz=33, dt=4e-4, seed=0):
 def test_discrete_model_matches_dns(scheme):
     """Small-amplitude DNS, one mode (k = 3, unstable: grows 5e5 times), random wall
     temperature held over each control interval (5 solver steps), 100 intervals: the
-    discrete model reproduces the sensors and the final state to 1e-6 (found: ~1e-11)."""
+    discrete model reproduces the sensors to 6e-11 and the final state to 5e-11 (found:
+    sensors 5.4e-12, 5.8e-12, 6.4e-12 and state 3.4e-12, 3.8e-12, 4.5e-12 for sbdf2, cnab2,
+    ars443: round-off grown with the mode)."""
     ys, ym, x_model, x_dns, *_ = _dns_vs_model(scheme, 3)
     rel = np.abs(ym - ys).max(axis=1) / np.abs(ys).max(axis=1)
-    assert rel.max() < 1e-6
-    assert np.linalg.norm(x_model - x_dns) / np.linalg.norm(x_dns) < 1e-6
+    assert rel.max() < 6e-11
+    assert np.linalg.norm(x_model - x_dns) / np.linalg.norm(x_dns) < 5e-11
     assert np.abs(ys[-1]).max() / np.abs(ys[0]).max() > 1e5  # the mode really grew
 
 
 def test_discrete_model_matches_dns_mean_mode():
-    """k = 0 (uniform wall temperature, mean profile) with SBDF2."""
+    """k = 0 (uniform wall temperature, mean profile) with SBDF2 (found: 4.5e-14)."""
     ys, ym, x_model, x_dns, *_ = _dns_vs_model("sbdf2", 0)
     rel = np.abs(ym - ys).max(axis=1) / np.abs(ys).max(axis=1)
-    assert rel.max() < 1e-6
+    assert rel.max() < 5e-13
 
 
 def test_startup_step_matters():
     """After a reset the DNS restarts SBDF2 with one SBDF1 step: the model's start-up map
-    is needed for the first interval (the steady map there is off by far more than 1e-6)."""
+    is needed for the first interval (found: the steady map there is off by 0.51, the
+    start-up map by 1.0e-15)."""
     ys, ym, _, _, dm, u, x0 = _dns_vs_model("sbdf2", 3, J=3)
     assert len(dm.A_start) == 1 and not np.allclose(dm.A_start[0], dm.A)
     s0 = dm.from_nodal([x0], 0.0)
     y_wrong, _ = dm.simulate(u[:, None], s0, startup=False)
-    assert np.abs(y_wrong[1] - ys[1]).max() / np.abs(ys[1]).max() > 1e-4
-    assert np.abs(ym[1] - ys[1]).max() / np.abs(ys[1]).max() < 1e-9
+    assert np.abs(y_wrong[1] - ys[1]).max() / np.abs(ys[1]).max() > 0.1
+    assert np.abs(ym[1] - ys[1]).max() / np.abs(ys[1]).max() < 1e-14
 
 
 def test_discrete_model_3d_depends_on_modulus_of_k():
-    """A 3D DNS mode (ky, kx) = (1, 2) follows the model of |k| = sqrt(5)."""
+    """A 3D DNS mode (ky, kx) = (1, 2) follows the model of |k| = sqrt(5) (found: 5.2e-14)."""
     p = RBCParams(Ra=RA, Pr=PR, alpha_x=1.0, alpha_y=1.0, nx=8, ny=8, nz=17, dt=4e-4)
     plant = RBCPlant(p)
     dm = discrete_model(RA, PR, np.sqrt(5.0), 17, 4e-4, "sbdf2", 5)
@@ -168,7 +171,7 @@ def test_discrete_model_3d_depends_on_modulus_of_k():
         plant.step(w.reshape((1,) + plant.mode_shape), 5)
     ym, _ = dm.simulate(u[:, None], dm.from_nodal([X[0, mi]], 0.0))
     ys = np.array(ys)
-    assert (np.abs(ym - ys).max(axis=1) / np.abs(ys).max(axis=1)).max() < 1e-6
+    assert (np.abs(ym - ys).max(axis=1) / np.abs(ys).max(axis=1)).max() < 5e-13
 
 
 # ----------------------------------------------------------------------------- discrete vs expm

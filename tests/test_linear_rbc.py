@@ -21,7 +21,8 @@ from flowenvs.physics.rbc import RA_C, wtheta_system
 # ----------------------------------------------------------------------------- growth rates
 def test_growth_rate_eigentools_reference():
     s = growth_rate(1708.0, 1.0, 3.117)
-    assert abs(s.real - 0.0018125574) < 1e-8
+    # found 3.1e-11, within the reference's last quoted digit (5e-11)
+    assert abs(s.real - 0.0018125574) < 1e-10
     assert s.imag == pytest.approx(0.0, abs=1e-10)
 
 
@@ -34,7 +35,8 @@ def test_growth_rate_pr7(Ra, ref):
 
 @pytest.mark.parametrize("args", [(1708.0, 1.0, 3.117), (1e4, 7.0, 3.117), (2e4, 7.0, 3.117)])
 def test_growth_rate_converged_in_nz(args):
-    assert abs(growth_rate(*args, nz=25) - growth_rate(*args, nz=41)) < 1e-8
+    # found 5.1e-12, 1.2e-10, 1.8e-10 (round-off of the eigensolver)
+    assert abs(growth_rate(*args, nz=25) - growth_rate(*args, nz=41)) < 2e-9
 
 
 def test_growth_rate_is_the_dns_operator():

@@ -121,20 +121,27 @@ def test_predict_batch_memory_and_episode_start(env2d):
     ctl = LQGController.from_env(env2d)
     rng = np.random.default_rng(0)
     obs = 0.1 * rng.standard_normal((6, 2) + ctl.obs_shape)
+    # solo[i] sees member i's observations and episode_start flags
     solo = [LQGController.from_env(env2d) for _ in range(2)]
-    fresh = LQGController.from_env(env2d)
+    fresh = LQGController.from_env(env2d)  # started at t = 3
+    carried = LQGController.from_env(env2d)  # member 1's stream without the restart at t = 3
     for t in range(6):
         es = np.array([t == 0, t in (0, 3)])
         a, state = ctl.predict(obs[t], episode_start=es)
         assert state is None and a.shape == (2,) + ctl.action_shape and a.dtype == np.float32
         assert np.all(np.abs(a) <= 1.0)
         for i in range(2):
-            ai, _ = solo[i].predict(obs[t, i], episode_start=np.array([es[i] if i == 0 else t == 0]))
-            if i == 0:
-                np.testing.assert_array_equal(a[0], ai)
-        if t >= 3:
+            ai, _ = solo[i].predict(obs[t, i], episode_start=np.array([es[i]]))
+            assert ai.shape == ctl.action_shape
+            np.testing.assert_allclose(a[i], ai, rtol=0, atol=1e-6)
+        ac, _ = carried.predict(obs[t, 1], episode_start=np.array([t == 0]))
+        if t < 3:
+            np.testing.assert_allclose(a[1], ac, rtol=0, atol=1e-6)
+        else:
             af, _ = fresh.predict(obs[t, 1], episode_start=np.array([t == 3]))
             np.testing.assert_allclose(a[1], af, rtol=0, atol=1e-6)
+            # the restart matters: the memory carried from t < 3 changes the action
+            assert np.abs(a[1] - ac).max() > 0.1
 
 
 def test_saturation_feeds_applied_input(env2d):

@@ -42,10 +42,35 @@ def test_conduction_is_exact_fixed_point():
         np.testing.assert_array_equal(plant.nusselt(), 1.0)
 
 
-@pytest.mark.parametrize("scheme", ["sbdf2", "cnab2", "ars443"])
-def test_small_amplitude_dns_grows_at_eigenvalue_rate(scheme):
+def _scheme_rate(scheme, sigma, dt):
+    """Growth rate ``log(z) / dt`` of ``y' = sigma y`` stepped by the implicit part of the
+    scheme (the DNS treats every linear term implicitly): ``z`` the principal root of one
+    step, from the published coefficients."""
+    mu = sigma * dt
+    if scheme == "sbdf2":  # BDF2: (3 z^2 - 4 z + 1) / 2 = mu z^2
+        z = np.roots([1.5 - mu, -2.0, 0.5]).real.max()
+    elif scheme == "cnab2":  # Crank-Nicolson
+        z = (1.0 + 0.5 * mu) / (1.0 - 0.5 * mu)
+    else:  # ARS(4,4,3) implicit tableau (stiffly accurate): z = e_last (I - mu A)^-1 1
+        A = np.array([
+            [0, 0, 0, 0, 0],
+            [0, 1 / 2, 0, 0, 0],
+            [0, 1 / 6, 1 / 2, 0, 0],
+            [0, -1 / 2, 1 / 2, 1 / 2, 0],
+            [0, 3 / 2, -3 / 2, 1 / 2, 1 / 2],
+        ])
+        z = np.linalg.solve(np.eye(5) - mu * A, np.ones(5))[-1]
+    return np.log(z) / dt
+
+
+# rel: tolerance on the DNS rate vs the eigenvalue, about 10 times the time-discretisation
+# error found (sbdf2 1.70e-5, cnab2 4.28e-6, ars443 7.69e-9: the scheme's own error,
+# (sigma dt)^2 / 3 and (sigma dt)^2 / 12 for the two-step schemes)
+@pytest.mark.parametrize("scheme, rel", [("sbdf2", 2e-4), ("cnab2", 5e-5), ("ars443", 1e-7)])
+def test_small_amplitude_dns_grows_at_eigenvalue_rate(scheme, rel):
     Ra, Pr, k = 1.0e4, 7.0, 3.117
-    p = RBCParams(Ra=Ra, Pr=Pr, alpha_x=k, nx=16, nz=33, dt=1e-4, scheme=scheme)
+    dt = 1e-4
+    p = RBCParams(Ra=Ra, Pr=Pr, alpha_x=k, nx=16, nz=33, dt=dt, scheme=scheme)
     plant = RBCPlant(p)
     A, Z = plant.sys_wt.reduced(1)
     ev, vec = np.linalg.eig(A)
@@ -59,7 +84,9 @@ def test_small_amplitude_dns_grows_at_eigenvalue_rate(scheme):
     plant.step(nsteps=400)
     rate = np.log(np.linalg.norm(plant.X) / a0) / (plant.t[0] - t0)
     assert abs(sigma.imag) < 1e-9
-    assert rate == pytest.approx(sigma.real, rel=5e-3)
+    assert rate == pytest.approx(sigma.real, rel=rel)
+    # and exactly the scheme's discrete rate of that eigenvalue (found: 6e-13 to 1.1e-12)
+    assert rate == pytest.approx(_scheme_rate(scheme, sigma.real, dt), rel=1e-11)
     assert sigma.real == pytest.approx(71.658, rel=1e-4)
 
 
