@@ -3,7 +3,7 @@
 ``flowenvs run ENV_ID --agent NAME [--agent NAME ...]`` runs one episode per agent and
 seed, prints a markdown table of the metrics and writes ``nusselt.png`` (convection) or
 ``drag.png`` (channel), the metric against time, and ``fields.png`` (the final temperature field of each agent) into
-``--out``.  An agent is a registered name (:data:`AGENTS`) or ``model:PATH``, a trained
+``--out``.  An agent is a registered name (:data:`flowenvs.agents.AGENTS`) or ``model:PATH``, a trained
 stable-baselines3 model (``model.zip`` or the results folder of ``baselines/train.py``).
 
 ``flowenvs benchmark [--env ID ...] [--seeds N] [--quick]`` runs every applicable agent
@@ -29,55 +29,9 @@ import numpy as np  # noqa: E402
 __all__ = ["main", "make_agent", "AGENTS", "run_episode"]
 
 
-def _zero(env, args):
-    from .controllers import ZeroController
+from .agents import AGENTS, make_agent, parse_kwargs, parse_value  # noqa: E402
 
-    return ZeroController.from_env(env)
-
-
-def _proportional(env, args):
-    from .controllers import ProportionalController
-
-    return ProportionalController.from_env(env, gain=args.gain, z_s=args.z_s)
-
-
-AGENTS = {"zero": _zero, "proportional": _proportional}
-"""Agent name -> factory ``(env, args) -> controller``; other modules add entries."""
-
-
-def _register_optional_agents():
-    try:  # controllers that land in later issues register themselves here
-        from .controllers import lqg  # noqa: F401
-
-        AGENTS.setdefault("lqg", lambda env, args: lqg.LQGController.from_env(env))
-        if "order" in lqg.LQGController.__init__.__code__.co_varnames:  # reduced-order compensator
-            AGENTS.setdefault(
-                "lqg_reduced",
-                lambda env, args: lqg.LQGController.from_env(env, order=getattr(args, "lqg_order", 8), reduction="balanced"),
-            )
-    except ImportError:
-        pass
-    try:
-        from .controllers import travelling_wave  # noqa: F401
-
-        AGENTS.setdefault("travelling_wave", lambda env, args: travelling_wave.TravellingWave.from_env(env))
-    except ImportError:
-        pass
-
-
-def make_agent(name: str, env, args=None):
-    """Build the named agent for ``env``: a name of :data:`AGENTS`, or ``model:PATH`` for a
-    trained SB3 model (:class:`flowenvs.controllers.sb3_agent.SB3Agent`)."""
-    if name.startswith("model:"):
-        from .controllers.sb3_agent import SB3Agent
-
-        return SB3Agent.load(name[len("model:"):], env=env)
-    _register_optional_agents()
-    if name not in AGENTS:
-        raise ValueError(f"unknown agent {name!r}; available: {sorted(AGENTS)}")
-    if args is None:
-        args = build_parser().parse_args(["run", "x"])
-    return AGENTS[name](env, args)
+_parse_value = parse_value  # deprecated alias (flowenvs 0.1); use flowenvs.agents.parse_value
 
 
 def run_episode(env, agent, seed: int, progress=None):
@@ -121,10 +75,7 @@ def _cmd_run(args) -> int:
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    kwargs = {}
-    for kv in args.kw or []:
-        k, _, v = kv.partition("=")
-        kwargs[k] = _parse_value(v)
+    kwargs = parse_kwargs(args.kw)
     results = {}
     fields = {}
     for name in args.agent:
@@ -171,17 +122,6 @@ def _pm(a, digits=5):
     if a.size == 1:
         return f"{a[0]:.{digits}f}"
     return f"{a.mean():.{digits}f} ± {a.std():.{digits}f}"
-
-
-def _parse_value(v: str):
-    for cast in (int, float):
-        try:
-            return cast(v)
-        except ValueError:
-            pass
-    if v in ("True", "False"):
-        return v == "True"
-    return v
 
 
 def _plot(results, fields, out: Path, metric: str, env_id: str):

@@ -1,0 +1,97 @@
+"""The agent registry: every reference controller by name, and the KEY=VALUE parsing of
+env keyword arguments, shared by the ``flowenvs`` command, the benchmark and the training
+scripts.
+
+``AGENTS`` maps a name to a factory ``(env, options) -> agent``; ``options`` is any object
+with the attributes of :data:`DEFAULT_OPTIONS` (the command line's parsed arguments).
+:func:`make_agent` builds one by name, or a trained model from ``model:PATH``.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+__all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs"]
+
+DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, lqg_order=8)
+"""Agent options and their defaults: the proportional gain K and sensor plane, and the
+states per wavenumber of the reduced-order LQG."""
+
+
+def _zero(env, opts):
+    from .controllers import ZeroController
+
+    return ZeroController.from_env(env)
+
+
+def _proportional(env, opts):
+    from .controllers import ProportionalController
+
+    return ProportionalController.from_env(env, gain=opts.gain, z_s=opts.z_s)
+
+
+def _lqg(env, opts):
+    from .controllers.lqg import LQGController
+
+    return LQGController.from_env(env)
+
+
+def _lqg_reduced(env, opts):
+    from .controllers.lqg import LQGController
+
+    return LQGController.from_env(env, order=getattr(opts, "lqg_order", 8), reduction="balanced")
+
+
+def _travelling_wave(env, opts):
+    from .controllers.travelling_wave import TravellingWave
+
+    return TravellingWave.from_env(env)
+
+
+AGENTS = {
+    "zero": _zero,
+    "proportional": _proportional,
+    "lqg": _lqg,
+    "lqg_reduced": _lqg_reduced,
+    "travelling_wave": _travelling_wave,
+}
+"""Agent name -> factory ``(env, options) -> agent``."""
+
+CHANNEL_ONLY = ("travelling_wave", "opposition")
+"""Agents that apply to channel envs only."""
+
+
+def make_agent(name: str, env, options=None):
+    """Build the named agent for ``env``: a name of :data:`AGENTS`, or ``model:PATH`` for a
+    trained SB3 model (:meth:`flowenvs.controllers.sb3_agent.SB3Agent.load`)."""
+    if name.startswith("model:"):
+        from .controllers.sb3_agent import SB3Agent
+
+        return SB3Agent.load(name[len("model:"):], env=env)
+    if name not in AGENTS:
+        raise ValueError(f"unknown agent {name!r}; available: {sorted(AGENTS)}")
+    return AGENTS[name](env, options if options is not None else DEFAULT_OPTIONS)
+
+
+def parse_value(v: str):
+    """A command-line value: int, then float, then ``True``/``False``, else the string."""
+    for cast in (int, float):
+        try:
+            return cast(v)
+        except ValueError:
+            pass
+    if v in ("True", "False"):
+        return v == "True"
+    return v
+
+
+def parse_kwargs(items) -> dict:
+    """``["KEY=VALUE", ...]`` -> ``{KEY: parse_value(VALUE)}``; a ``ValueError`` for an
+    item without ``=``."""
+    out = {}
+    for item in items or []:
+        k, sep, v = item.partition("=")
+        if not sep or not k:
+            raise ValueError(f"expected KEY=VALUE, got {item!r}")
+        out[k] = parse_value(v)
+    return out
