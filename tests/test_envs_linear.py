@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import flowenvs  # noqa: F401  (registers the ids)
+from flowenvs.controllers import LQGController, ZeroController
 from flowenvs.envs.rbc import RBCLinearConfig, RBCLinearEnv, RBCSuppress3DEnv, RBCSuppressEnv
 from flowenvs.linear.rbc import growth_rate
 
@@ -99,10 +100,10 @@ def test_modes_start_3d_is_real_and_scaled():
 
 
 def test_nonlinear_env_with_quadratic_reward_and_modes():
-    env = RBCSuppressEnv(nx=16, nz=17, n_act=8, n_obs=8, reward="quadratic")
+    env = RBCSuppressEnv(nx=16, nz=17, n_act=8, n_obs=8, reward="quadratic", noise=0.0)
     _, info = env.reset(seed=0)
     e0 = env._task.energy0
-    assert e0 == pytest.approx(info["theta_rms"] ** 2, rel=1e-6)  # the rolls' energy (noise 1e-6)
+    assert e0 == pytest.approx(info["theta_rms"] ** 2, rel=1e-12)  # the rolls' energy (a shift keeps it)
     _, r, *_ = env.step(np.zeros(env.action_space.shape))
     assert -1.1 < r < -0.9
     env2 = RBCSuppressEnv(nx=16, nz=17, n_act=8, n_obs=8, initial_state="modes")
@@ -144,11 +145,8 @@ def _batched_return(agent, n=4, seed=100):
 
 
 def test_lqg_beats_zero_control_on_linear_twin():
-    lqg = pytest.importorskip("flowenvs.controllers.lqg")
-    from flowenvs.controllers import ZeroController
-
     env = gym.make("RBCLinear-v0")
     zero = _batched_return(ZeroController.from_env(env))
-    ctrl = _batched_return(lqg.LQGController.from_env(env))
+    ctrl = _batched_return(LQGController.from_env(env))
     assert ctrl > zero, (ctrl, zero)
     assert ctrl > 0.5 * zero  # it holds the growing mode: about 0.3 times the cost of zero control

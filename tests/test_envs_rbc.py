@@ -1,4 +1,4 @@
-"""API conformance of the RBC environments (tier 3 of DESIGN.md).
+"""API conformance of the RBC environments (tier 3 of the test tiers, docs/adding-a-plant.md).
 
 check_env on every registered id, seeded determinism, pickling, VectorEnv == N single
 envs (gymnasium's own SyncVectorEnv) through autoresets, bad input, divergence handling,
@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pickle
 import warnings
+from dataclasses import FrozenInstanceError
 
 import gymnasium as gym
 import numpy as np
@@ -200,7 +201,10 @@ def test_vector_divergence_and_autoreset():
     assert rew[1] == 0.0 and not term.any() and not trunc.any()
     assert info["time"][1] == 0.0 and info["time"][0] > 0.0
     assert vec.plant.is_finite().all()
-    np.testing.assert_allclose(obs3[1], obs0[1], atol=1e-5)  # back at the rolls (new noise)
+    # back at the rolls (new noise, new phase): the same Fourier amplitudes on every plane
+    amp = lambda o: np.abs(np.fft.rfft(o, axis=-1))  # noqa: E731
+    np.testing.assert_allclose(amp(obs3[1]), amp(obs0[1]), atol=1e-4)
+    assert not np.allclose(obs3[1], obs0[1], atol=1e-2)
     obs4, rew, term, *_ = vec.step(a)
     assert not term.any() and np.isfinite(obs4).all()
 
@@ -389,6 +393,40 @@ def test_render(env_id):
 
 def test_config_is_frozen_dataclass():
     cfg = RBCSuppressConfig()
-    with pytest.raises(Exception):
+    with pytest.raises(FrozenInstanceError, match="cannot assign to field 'Ra'"):
         cfg.Ra = 2.0
     assert cfg.n_steps == 300 and cfg.observation_shape == (3, 32)
+
+
+# ----------------------------------------------------------------------------- random phase
+def test_random_phase_shifts_the_rolls():
+    kw = dict(nx=32, nz=17, noise=0.0)
+    env = gym.make("RBCSuppress-v0", **kw)
+    fixed = gym.make("RBCSuppress-v0", random_phase=False, **kw)
+    o_fixed, _ = fixed.reset(seed=0)
+    amp = lambda o: np.abs(np.fft.rfft(o, axis=-1))  # noqa: E731
+    starts = []
+    for s in range(3):
+        o, info = env.reset(seed=s)
+        np.testing.assert_allclose(amp(o), amp(o_fixed), rtol=1e-5, atol=1e-7)  # the same rolls
+        assert info["nu_lower"] == pytest.approx(env.unwrapped.initial_nusselt, rel=1e-9)
+        starts.append(o)
+    assert not np.allclose(starts[0], starts[1], atol=1e-3)  # at another phase
+    np.testing.assert_array_equal(env.reset(seed=1)[0], starts[1])  # reproducible
+    np.testing.assert_array_equal(fixed.reset(seed=5)[0], o_fixed)  # no noise: identical
+    # the phase is exactly a shift: fixed rolls shifted by s have Fourier phases exp(-i k s)
+    c0 = np.fft.rfft(o_fixed[1])
+    c1 = np.fft.rfft(starts[1][1])
+    k = 3  # the rolls' wavenumber (3 pairs per box)
+    shift = -np.angle(c1[k] / c0[k]) / k
+    np.testing.assert_allclose(c1[2 * k], c0[2 * k] * np.exp(-2j * k * shift), atol=1e-6)
+
+
+def test_random_phase_3d_draws_both_orientations():
+    env = gym.make("RBCSuppress3D-v0", **SMALL["RBCSuppress3D-v0"])
+    along_y = []
+    for s in range(8):
+        o, _ = env.reset(seed=s)
+        mid = o[1]  # (y, x) on the mid plane
+        along_y.append(bool(np.allclose(mid, mid[:, :1], atol=1e-4)))  # constant in x: rolls vary in y
+    assert any(along_y) and not all(along_y)

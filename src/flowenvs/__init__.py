@@ -1,5 +1,5 @@
 """flowenvs: Gymnasium environments for active flow control."""
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from .registration import register_envs as _register_envs
 

@@ -4,7 +4,7 @@ Thin adapters around :class:`flowenvs.physics.rbc.RBCPlant` (Or & Speyer's probl
 the agent sets the lower-wall temperature perturbation ``theta_c(x[, y])`` and reads
 theta on three horizontal sensor planes; the goal is the conduction state, Nu = 1.
 
-Units are those of DESIGN.md: length d (layer depth), time d^2/kappa (thermal
+Units are those of docs/units.md: length d (layer depth), time d^2/kappa (thermal
 diffusion time), temperature Delta T.  ``Ra`` is based on the layer depth d.
 
 Every environment has a batched twin, a :class:`gymnasium.vector.VectorEnv` that
@@ -108,6 +108,7 @@ class RBCSuppressConfig:
     initial_state: str | None = None
     init_amplitude: float = 1.0e-2
     ra_schedule: tuple = ()
+    random_phase: bool = True
 
     ndim: ClassVar[int] = 2
 
@@ -129,9 +130,10 @@ class RBCSuppressConfig:
         if not isinstance(self.zero_mean_action, (bool, np.bool_)):
             raise ValueError(f"zero_mean_action must be a bool, got {self.zero_mean_action!r}")
         set_("zero_mean_action", bool(self.zero_mean_action))
-        if not isinstance(self.linear, (bool, np.bool_)):
-            raise ValueError(f"linear must be a bool, got {self.linear!r}")
-        set_("linear", bool(self.linear))
+        for k in ("linear", "random_phase"):
+            if not isinstance(getattr(self, k), (bool, np.bool_)):
+                raise ValueError(f"{k} must be a bool, got {getattr(self, k)!r}")
+            set_(k, bool(getattr(self, k)))
         if self.reward not in REWARDS:
             raise ValueError(f"reward must be one of {REWARDS}, got {self.reward!r}")
         if self.linear and self.reward == "nusselt":
@@ -344,6 +346,13 @@ class _RBCTask:
         else:
             self._X0, self._Y0 = self.rolls.embed(p, along="x")
             self.nu0 = self.rolls.nusselt
+        # the rolls turned to vary in y (3D, square boxes only): the other orientation a
+        # random start may draw
+        self._XY0_y = None
+        if self.rolls is not None and self.params.ndim == 3 and cfg.random_phase:
+            q = self.params
+            if q.nx == q.ny and q.alpha_x == q.alpha_y:
+                self._XY0_y = self.rolls.embed(p, along="y")
         if cfg.initial_state == "modes":
             self._modes = _unstable_modes(p)
             self.energy0 = cfg.init_amplitude**2
@@ -371,14 +380,39 @@ class _RBCTask:
         ``noise`` on theta at every interior grid node, projected onto the resolved Fourier
         modes (so Hermitian symmetry and the boundary rows hold)."""
         p, cfg = self.plant, self.config
-        X = self._X0.copy() if self._modes is None else self.random_modes(rng)
+        if self._modes is None:
+            X, Y = self._X0, self._Y0
+            if self.rolls is not None and cfg.random_phase:
+                X, Y = self.shifted_rolls(rng)
+            X = X.copy()
+        else:
+            X = self.random_modes(rng)
+            Y = self._Y0
         if cfg.noise > 0 or self._modes is None:  # the roll start always draws (stream kept)
             grid = p.fourier.n
             f = np.zeros(grid + (p.nz,))
             f[..., self._interior] = cfg.noise * rng.standard_normal(grid + (int(self._interior.sum()),))
             X[:, p.nz:] += p.fourier.to_spectral(f, padded=False).reshape(p.n_modes, p.nz)
-        Y = None if self._Y0 is None else self._Y0.copy()
+        Y = None if Y is None else Y.copy()
         return X, Y
+
+    def shifted_rolls(self, rng: np.random.Generator):
+        """The steady rolls shifted by a random distance drawn uniformly over the box in
+        every horizontal direction (and, in a square 3D box, turned to vary in y with
+        probability 1/2): ``f(x) -> f(x - s)``, i.e. every Fourier mode times
+        ``exp(-i (k_x s_x + k_y s_y))``.  The draws come first from ``rng``."""
+        p = self.plant
+        f = p.fourier
+        X, Y = self._X0, self._Y0
+        if self._XY0_y is not None and rng.random() < 0.5:
+            X, Y = self._XY0_y
+        sx = rng.uniform(0.0, 2.0 * np.pi / self.params.alpha_x)
+        phase = f.KX * sx
+        if self.params.ndim == 3:
+            sy = rng.uniform(0.0, 2.0 * np.pi / self.params.alpha_y)
+            phase = phase + f.KY * sy
+        rot = np.exp(-1j * phase).reshape(-1, 1)
+        return X * rot, (None if Y is None else Y * rot)
 
     def random_modes(self, rng: np.random.Generator) -> np.ndarray:
         """``sum_j c_j v_j`` over the growing eigenmodes ``v_j`` of :func:`_unstable_modes`,
@@ -562,7 +596,7 @@ _DOC_COMMON = """
     A layer of fluid between no-slip walls at z = 0 and z = 1, periodic in x{y_text}, heated from
     below at Rayleigh number ``Ra`` (layer depth d; Ra_c = 1707.762) and Prandtl number ``Pr``.
     Pseudo-spectral DNS (Fourier{fourier_text} x Chebyshev, {scheme} IMEX) of the Boussinesq
-    equations in units of d, d^2/kappa and Delta T (DESIGN.md).  The actuator sets the
+    equations in units of d, d^2/kappa and Delta T (docs/units.md).  The actuator sets the
     lower-wall temperature perturbation ``theta_c`` (the upper wall stays at theta = 0);
     sensors read theta on horizontal planes.  Without control the layer convects in
     steady rolls (Nu = 2.60 at the 2D defaults); the task is to bring it back to the
@@ -628,7 +662,11 @@ _DOC_COMMON = """
 
     Steady finite-amplitude 2D rolls, {rolls} roll pairs per box (wavenumber 3 alpha_x, roll
     axes{roll_axes}), converged on the plant's own x-modes (so they are a fixed point of the
-    DNS to round-off; cached per parameters), plus Gaussian noise of standard deviation
+    DNS to round-off; cached per parameters), shifted by a distance drawn from the seed
+    (``random_phase=True``, the default: uniform over the box in every horizontal direction,
+    and in a square 3D box turned to vary in y with probability 1/2), so that seeds give
+    different starts and a policy must be a feedback law, not a replayed sequence; plus
+    Gaussian noise of standard deviation
     ``noise`` on theta at every interior grid node, projected onto the resolved modes (the
     boundary rows and the Hermitian symmetry hold exactly).  If the conduction state is
     linearly stable at that wavenumber (Ra below onset) the start is conduction plus noise.
@@ -684,6 +722,8 @@ _DOC_COMMON = """
     - ``initial_state`` (None): "rolls" or "modes" (see Starting State); None picks
       "rolls" for the nonlinear plant and "modes" for the linear one.
     - ``init_amplitude`` (1e-2): volume rms of theta of the "modes" start.
+    - ``random_phase`` (True): draw the roll phase (and the 3D roll orientation) from the
+      seed; False starts every seed from the same rolls (only the noise differs).
     - ``ra_schedule`` (()): step changes of the Rayleigh number during an episode,
       ``((t_1, Ra_1), (t_2, Ra_2), ...)`` (increasing times > 0, diffusion times since
       reset).  At the end of the first env step whose time reaches ``t_i`` the plant's Ra
@@ -699,7 +739,8 @@ _DOC_COMMON = """
 
     ## Version History
 
-    - v0: initial version.
+    - v0: initial version; the roll phase drawn from the seed (``random_phase``) since
+      flowenvs 0.2 (before, every seed started from the same rolls).
 """
 
 
