@@ -36,17 +36,23 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import copy  # noqa: E402
+import functools  # noqa: E402
 import csv  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-from flowenvs.cli import _parse_value  # noqa: E402  (the CLI's KEY=VALUE parsing)
+from flowenvs.agents import parse_kwargs  # noqa: E402  (the CLI's KEY=VALUE parsing)
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 ALGOS = ("ppo", "sac", "td3")
-_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs")
+TRAIN_SEEDS_FROM = 1_000_000
+"""Training with ``--seed S`` resets member ``i`` first with the env seed
+``TRAIN_SEEDS_FROM + 1000 S + i`` (then each member's own stream goes on), so no training
+episode starts where the benchmark's evaluation seeds (0, 1, 2, ...) or this script's
+final evaluation (``10000 + S ...``) do."""
+_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs", "multiagent")
 
 
 # ----------------------------------------------------------------------------- config
@@ -67,6 +73,7 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
         "num_envs": int(raw.get("num_envs", 1)),
         "timesteps": int(raw.get("timesteps", 10_000)),
         "vecnormalize": raw.get("vecnormalize", None),
+        "multiagent": raw.get("multiagent", None),
     }
     for k in _SECTION_KEYS:
         if k in sec:
@@ -78,6 +85,7 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
         cfg["vecnormalize"] = {}
     elif not cfg["vecnormalize"]:
         cfg["vecnormalize"] = None
+    cfg["multiagent"] = dict(cfg["multiagent"]) if cfg["multiagent"] else None
     cfg["hyperparams"] = sec
     cfg["config_file"] = str(path)
     return cfg
@@ -136,7 +144,9 @@ def make_callbacks(total: int, progress: bool = True):
             self.bar = tqdm(total=total, desc="training", unit="step", disable=not progress, dynamic_ncols=True)
 
         def _on_step(self):
-            rets = [i["episode"]["r"] for i in self.locals.get("infos", []) if "episode" in i]
+            infos = self.locals.get("infos", [])
+            key = "env_episode" if any("env_reward" in i for i in infos) else "episode"
+            rets = [i[key]["r"] for i in infos if key in i]
             if rets:
                 self.bar.set_postfix(ret=f"{np.mean(rets):.4g}", refresh=False)
             self.bar.update(min(self.num_timesteps, total) - self.bar.n)  # redraws at most 10/s
@@ -155,8 +165,12 @@ def make_callbacks(total: int, progress: bool = True):
             self.t0 = time.perf_counter()
 
         def _on_step(self):
-            for info in self.locals.get("infos", []):
-                ep = info.get("episode")
+            infos = self.locals.get("infos", [])
+            # a shared multi-agent policy: the env's own return (SharedPolicyVecEnv), not
+            # every agent's mixed one
+            key = "env_episode" if any("env_reward" in i for i in infos) else "episode"
+            for info in infos:
+                ep = info.get(key)
                 if ep is not None:
                     self.rows.append((self.num_timesteps, float(ep["r"]), int(ep["l"]), time.perf_counter() - self.t0))
             return True
@@ -230,10 +244,32 @@ def _yaml_safe(x):
 
 
 # ----------------------------------------------------------------------------- train
+def _env_config(env_id: str, kwargs: dict):
+    import gymnasium as gym
+
+    import flowenvs  # noqa: F401
+
+    return gym.make(env_id, **kwargs).unwrapped.config
+
+
+def _make_vec(env_id: str, n_envs: int, kwargs: dict, multiagent: dict | None):
+    """The SB3 VecEnv of one process: the batched env, or its agents for a shared policy."""
+    import gymnasium as gym
+
+    import flowenvs  # noqa: F401
+    from flowenvs.envs.sb3 import SharedPolicyVecEnv, make_sb3_vec_env
+
+    if multiagent:
+        return SharedPolicyVecEnv(
+            gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs), **multiagent
+        )
+    return make_sb3_vec_env(env_id, num_envs=n_envs, **kwargs)
+
+
 def train(
     env_id: str, algo: str = "ppo", timesteps: int | None = None, seed: int = 0, num_envs: int | None = None,
     out: str | Path | None = None, env_kwargs: dict | None = None, config_path=None, progress: bool = True,
-    eval_episodes: int = 8, device: str = "cpu", threads: int = 1, verbose: int = 0,
+    eval_episodes: int = 8, device: str = "cpu", threads: int = 1, verbose: int = 0, workers: int = 1,
 ) -> dict:
     """Train, save and return the training record (what ``config.yaml`` holds)."""
     import torch
@@ -242,7 +278,6 @@ def train(
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     import flowenvs
-    from flowenvs.envs.sb3 import make_sb3_vec_env
     from flowenvs.provenance import provenance
 
     if algo not in ALGOS:
@@ -255,8 +290,20 @@ def train(
     out = Path(out) if out is not None else Path("results") / env_id / f"{algo}-seed{seed}"
     out.mkdir(parents=True, exist_ok=True)
 
-    venv = make_sb3_vec_env(env_id, num_envs=n_envs, seed=seed, **kwargs)
-    env_config = venv.get_attr("config")[0].as_dict() if venv.has_attr("config") else {}
+    ma = cfg["multiagent"]
+    n_agents = 1
+    if ma:
+        from flowenvs.envs.multiagent import LocalView
+
+        n_agents = LocalView(_env_config(env_id, kwargs), **ma).n_agents
+    make = functools.partial(_make_vec, env_id, n_envs, kwargs, ma)
+    if workers > 1:
+        from flowenvs.envs.sb3 import ProcessVecEnv
+
+        venv = ProcessVecEnv([make] * int(workers))
+    else:
+        venv = make()
+    env_config = _env_config(env_id, kwargs).as_dict()
     venv = VecMonitor(venv)
     hp = build_hyperparams(cfg["hyperparams"], venv.action_space)
     policy = hp.pop("policy", "MlpPolicy")
@@ -266,6 +313,8 @@ def train(
         venv = VecNormalize(venv, **vn_kw)
     Algo = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
     model = Algo(policy, venv, seed=seed, device=device, verbose=verbose, **hp)
+    env_seed = TRAIN_SEEDS_FROM + 1000 * int(seed)
+    venv.seed(env_seed)  # after the constructor, which seeds the env with `seed` itself
     bar, curve = make_callbacks(total, progress)
     t0 = time.perf_counter()
     model.learn(total_timesteps=total, callback=[bar, curve])
@@ -278,10 +327,20 @@ def train(
 
     evaluation = None
     if eval_episodes > 0:
+        import gymnasium as gym
+
         norm = venv.normalize_obs if isinstance(venv, VecNormalize) else (lambda o: o)
         s0 = 10_000 + seed
-        shape = venv.action_space.shape
-        ret = evaluate(env_id, kwargs, lambda o: model.predict(norm(o), deterministic=True)[0], eval_episodes, s0)
+        single = gym.make(env_id, **kwargs)
+        shape = single.action_space.shape
+        if ma:
+            from flowenvs.controllers.sb3_agent import SharedPolicyAgent
+
+            agent = SharedPolicyAgent(model, venv if isinstance(venv, VecNormalize) else None, single, ma)
+            policy_fn = lambda o: agent.predict(o)[0]  # noqa: E731
+        else:
+            policy_fn = lambda o: model.predict(norm(o), deterministic=True)[0]  # noqa: E731
+        ret = evaluate(env_id, kwargs, policy_fn, eval_episodes, s0)
         zero = evaluate(env_id, kwargs, lambda o: np.zeros((len(o),) + shape, np.float32), eval_episodes, s0)
         evaluation = {
             "episodes": int(eval_episodes), "seeds_from": 10_000 + seed,
@@ -297,9 +356,13 @@ def train(
         "policy": policy,
         "hyperparams": cfg["hyperparams"],
         "vecnormalize": vn_kw,
+        "multiagent": ma,
         "seed": int(seed),
+        "train_env_seeds_from": env_seed,
         "num_envs": n_envs,
+        "workers": int(workers),
         "timesteps": total,
+        "env_steps": total // n_agents,
         "config_file": cfg["config_file"],
         "wall_s": round(wall, 2),
         "evaluation": evaluation,
@@ -326,18 +389,17 @@ def main(argv=None) -> int:
     p.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
     p.add_argument("--eval-episodes", type=int, default=8, help="final deterministic evaluation episodes (0: none)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
+    p.add_argument("--workers", type=int, default=1,
+                   help="processes, each stepping its own batched env of --num-envs members (default 1)")
     p.add_argument("--device", default="cpu")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity")
     args = p.parse_args(argv)
-    kw = {}
-    for item in args.kw or []:
-        k, _, v = item.partition("=")
-        kw[k] = _parse_value(v)
+    kw = parse_kwargs(args.kw)
     rec = train(
         args.env_id, args.algo, args.timesteps, args.seed, args.num_envs, args.out, kw, args.config,
         progress=not args.quiet, eval_episodes=args.eval_episodes, device=args.device, threads=args.threads,
-        verbose=args.verbose,
+        verbose=args.verbose, workers=args.workers,
     )
     out = args.out or f"results/{args.env_id}/{args.algo}-seed{args.seed}"
     print(f"trained {args.algo.upper()} on {args.env_id} for {rec['timesteps']} steps in {rec['wall_s']:.1f} s")

@@ -15,7 +15,8 @@ import pytest
 
 import flowenvs  # noqa: F401  (registers the ids)
 from flowenvs.benchmark import QUICK, find_models
-from flowenvs.cli import AGENTS, _register_optional_agents, main, make_agent
+from flowenvs.agents import make_agent
+from flowenvs.cli import main
 from flowenvs.registration import ENV_TABLE
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,8 +45,7 @@ def test_benchmark_tiny_run(tmp_path, capsys):
     env = rec["envs"]["RBCSuppress-v0"]
     assert env["env_kwargs"] == {**QUICK["RBCSuppress-v0"], "episode_time": 0.01}
     assert env["env_config"]["nx"] == 32
-    _register_optional_agents()
-    expected = {"zero", "proportional"} | ({"lqg"} if "lqg" in AGENTS else set())
+    expected = {"zero", "proportional", "lqg", "lqg_reduced"}
     for env_id in ("RBCSuppress-v0", "RBCLinear-v0"):
         m = rec["envs"][env_id]["metrics"]
         assert expected <= set(m), (env_id, sorted(m))
@@ -62,12 +62,46 @@ def test_benchmark_tiny_run(tmp_path, capsys):
     assert "| zero |" in (out / "table.md").read_text()
 
 
-def test_benchmark_same_initial_states_for_every_agent(tmp_path):
+def test_benchmark_same_initial_states_for_every_agent(tmp_path, monkeypatch):
+    """Every agent's episode of seed i starts from the state of a single env reset with
+    seed i: the observations each agent is handed at episode start are recorded."""
+    import flowenvs.agents
+
+    class FirstObs:  # the agent, recording the observations of its episode starts
+        def __init__(self, agent):
+            self.agent, self.first = agent, []
+
+        def reset(self):
+            if hasattr(self.agent, "reset"):
+                self.agent.reset()
+
+        def predict(self, obs, state=None, episode_start=None, deterministic=True):
+            if episode_start is not None and np.all(episode_start):
+                self.first.append(np.array(obs, copy=True))
+            return self.agent.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+
+    seen = {}
+    for name in ("zero", "proportional"):
+        factory = flowenvs.agents.AGENTS[name]
+        monkeypatch.setitem(flowenvs.agents.AGENTS, name,
+                            lambda env, opts, f=factory, n=name: seen.setdefault(n, FirstObs(f(env, opts))))
+    kw = dict(nx=8, alpha_x=1.0, episode_time=0.004)
     _, rec = _bench(tmp_path, "--env", "RBCLinear-v0", "--seeds", "2", "--agent", "zero", "--agent", "proportional",
-                    "--kw", "nx=8", "--kw", "alpha_x=1.0", "--kw", "episode_time=0.004")
+                    "--no-shipped", *(f"--kw={k}={v}" for k, v in kw.items()))
     m = rec["envs"]["RBCLinear-v0"]["metrics"]
-    assert list(m) == ["zero", "proportional"]
+    assert list(m) == ["zero", "proportional"] and rec["seeds"] == [0, 1]
     assert m["zero"][0]["return"] != m["zero"][1]["return"]  # two growing modes: seeds differ
+    assert m["zero"][0]["return"] != m["proportional"][0]["return"]  # and the agents act differently
+    (z,), (p,) = seen["zero"].first, seen["proportional"].first  # one batched episode each
+    assert z.shape == p.shape == (2, 3, 4)
+    np.testing.assert_array_equal(z, p)  # the same start for both agents, member by member
+    env = gym.make("RBCLinear-v0", **kw)
+    for i in range(2):
+        obs, info = env.reset(seed=i)
+        np.testing.assert_array_equal(z[i], obs)  # member i is a single env reset with seed i
+        assert info["theta_rms"] == pytest.approx(1e-2, rel=1e-12)  # init_amplitude
+    env.close()
+    assert np.abs(z[0] - z[1]).max() > 0.1 * np.abs(z).max()  # and the seeds differ
 
 
 def test_benchmark_errors(tmp_path, capsys):

@@ -40,7 +40,12 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["QUICK", "QUICK_SEEDS", "run_benchmark", "add_parser", "find_models", "rollout"]
+__all__ = ["QUICK", "QUICK_SEEDS", "SHIPPED_MODELS", "run_benchmark", "add_parser", "find_models", "rollout"]
+
+SHIPPED_MODELS = Path(__file__).resolve().parent / "models"
+"""The trained models that ship with the package (``<ENV_ID>/<run>/model.zip`` and the
+files ``baselines/train.py`` writes beside it); the benchmark loads them unless
+``--no-shipped``."""
 
 QUICK: dict = {
     "RBCSuppress-v0": dict(nx=32, nz=25, episode_time=0.3),
@@ -56,10 +61,9 @@ instead of 100: the start of the transient only).  Ids not listed run at their d
 
 QUICK_SEEDS = 2
 NU_THRESHOLD = 1e-2
-CHANNEL_ONLY = ("travelling_wave", "opposition")
-"""Agents that apply to channel envs only (the others: to every env whose factory accepts
-it; an agent whose factory raises for an env is skipped, with a note when it was asked for
-by name)."""
+from .agents import CHANNEL_ONLY  # noqa: E402  (the other agents apply to every env whose
+# factory accepts it; an agent whose factory raises for an env is skipped, with a note when
+# it was asked for by name)
 
 
 # ----------------------------------------------------------------------------- agents
@@ -97,9 +101,8 @@ def find_models(results, env_id: str) -> list[Path]:
 
 
 def _agents_for(env_id, env, args, notes: list) -> dict:
-    from .cli import AGENTS, _register_optional_agents
+    from .agents import AGENTS
 
-    _register_optional_agents()
     names = list(args.agent) if args.agent else list(AGENTS)
     agents = {}
     channel = _is_channel(env_id)
@@ -116,6 +119,8 @@ def _agents_for(env_id, env, args, notes: list) -> dict:
             if args.agent:
                 notes.append(f"{env_id}: agent {name} skipped ({type(e).__name__}: {e})")
     paths = [Path(p) for p in (args.model or [])]
+    if not getattr(args, "no_shipped", False):
+        paths += find_models(SHIPPED_MODELS, env_id)
     if args.results:
         paths += find_models(args.results, env_id)
     seen = set()
@@ -140,6 +145,21 @@ def _agents_for(env_id, env, args, notes: list) -> dict:
             name += "'"
         agents[name] = a
     return agents
+
+
+def _budget(agent) -> dict | None:
+    """A trained model's training budget from its ``config.yaml`` record: env steps (plant
+    steps of all members; for a shared multi-agent policy the SB3 steps over the agents),
+    SB3 steps, wall time and seed; None for the reference controllers."""
+    rec = getattr(agent, "config", None)
+    if not rec or "timesteps" not in rec:
+        return None
+    return {
+        "env_steps": int(rec.get("env_steps", rec["timesteps"])),
+        "sb3_steps": int(rec["timesteps"]),
+        "wall_s": float(rec.get("wall_s", math.nan)),
+        "seed": rec.get("seed"),
+    }
 
 
 # ----------------------------------------------------------------------------- episodes
@@ -268,10 +288,11 @@ def _tables(results: dict):
         # how far each agent is from LQG: its cost (minus the return) over LQG's, per seed
         lqg = res["metrics"].get("lqg")
         md.append(f"### {env_id}  ({n} seed{'s' if n > 1 else ''}; kwargs {res['env_kwargs'] or 'default'})\n")
-        extra = " | cost / LQG" if lqg else ""
-        md.append("| agent | " + " | ".join(c[1] for c in cols) + extra + " | diverged | wall s |")
-        md.append("|---|" + "---|" * (len(cols) + 2 + bool(lqg)))
-        for name, per_seed in res["metrics"].items():
+        reach = any(c[0] == "time_to_nu_1e-2" for c in cols)
+        extra = (" | cost / LQG" if lqg else "") + (" | reached 1e-2" if reach else "")
+        md.append("| agent | " + " | ".join(c[1] for c in cols) + extra + " | diverged | wall s | train env steps | train wall s |")
+        md.append("|---|" + "---|" * (len(cols) + 4 + bool(lqg) + reach))
+        for name, per_seed, lqg_ref in _rows_with_families(res["metrics"], lqg):
             cells = []
             row = {"env_id": env_id, "agent": name, "seeds": n}
             for key, label, fmt in cols:
@@ -280,18 +301,64 @@ def _tables(results: dict):
                 row[f"{key}_mean"] = mean
                 row[f"{key}_std"] = std
             if lqg:
-                ratio = [m["return"] / q["return"] if q["return"] < 0 else math.nan for m, q in zip(per_seed, lqg)]
+                ratio = [m["return"] / q["return"] if q["return"] < 0 else math.nan for m, q in zip(per_seed, lqg_ref)]
                 mean, std = _stat(ratio)
                 cells.append(_fmt(mean, std, "{:.3g}", n))
                 row["cost_over_lqg_mean"] = mean
                 row["cost_over_lqg_std"] = std
+            if reach:  # episodes in which Nu - 1 fell below the threshold
+                k = sum(math.isfinite(m.get("time_to_nu_1e-2", math.inf)) for m in per_seed)
+                cells.append(f"{k}/{len(per_seed)}")
+                row["reached_nu_1e-2"] = k
             div = sum(m["diverged"] for m in per_seed)
             row["diverged"] = div
-            row["wall_s"] = res["wall_s"][name]
-            md.append(f"| {name} | " + " | ".join(cells) + f" | {div}/{n} | {res['wall_s'][name]:.1f} |")
+            members = name.family if isinstance(name, _Family) else [name]
+            row["wall_s"] = sum(res["wall_s"][a] for a in members)
+            budget = _family_budget([res.get("budgets", {}).get(a) or {} for a in members])
+            steps, twall = budget.get("env_steps"), budget.get("wall_s")
+            row["train_env_steps"] = steps
+            row["train_wall_s"] = twall
+            bcells = f" {steps:.3g} | {twall:.0f} |" if steps is not None and twall is not None else " - | - |"
+            md.append(f"| {name} | " + " | ".join(cells) + f" | {div}/{len(per_seed)} | {row['wall_s']:.1f} |" + bcells)
             rows.append(row)
         md.append("")
     return "\n".join(md), rows
+
+
+class _Family(str):
+    """The row label of several trained models that differ only in their training seed."""
+
+    family: list
+
+
+def _rows_with_families(metrics: dict, lqg):
+    """``(label, per-episode metrics, LQG's metrics on the same seeds)`` for every agent, and
+    after the models named ``...-seed<k>`` a row pooling every training seed of a family
+    (its spread is over training and evaluation seeds together)."""
+    import re
+
+    fams: dict = {}
+    for name, per_seed in metrics.items():
+        yield name, per_seed, lqg
+        m = re.match(r"^(.*)-seed\d+$", name)
+        if m:
+            fams.setdefault(m.group(1), []).append(name)
+    for base, names in fams.items():
+        if len(names) < 2:
+            continue
+        label = _Family(f"{base} ({len(names)} training seeds)")
+        label.family = names
+        pooled = [e for a in names for e in metrics[a]]
+        yield label, pooled, (None if lqg is None else list(lqg) * len(names))
+
+
+def _family_budget(budgets: list) -> dict:
+    """Per-model budget of a family (the same config): the mean env steps and wall time."""
+    got = [b for b in budgets if b.get("env_steps") is not None]
+    if not got or len(got) != len(budgets):
+        return {}
+    return {"env_steps": float(np.mean([b["env_steps"] for b in got])),
+            "wall_s": float(np.mean([b["wall_s"] for b in got]))}
 
 
 def _write_csv(rows, path: Path):
@@ -401,7 +468,7 @@ def run_benchmark(args) -> dict:
     from tqdm.auto import tqdm
 
     from . import __version__
-    from .cli import _parse_value
+    from .agents import parse_kwargs
     from .provenance import provenance
 
     t_start = time.perf_counter()
@@ -412,10 +479,7 @@ def run_benchmark(args) -> dict:
     if n_seeds < 1:
         raise ValueError(f"--seeds must be >= 1, got {n_seeds}")
     seeds = list(range(args.seed_start, args.seed_start + n_seeds))
-    user_kw = {}
-    for kv in args.kw or []:
-        k, _, v = kv.partition("=")
-        user_kw[k] = _parse_value(v)
+    user_kw = parse_kwargs(args.kw)
     notes: list[str] = []
     results: dict = {}
     for env_id in env_ids:
@@ -462,6 +526,7 @@ def run_benchmark(args) -> dict:
             "metric_label": label,
             "metric_log": log,
             "agents": {name: repr(a) if not hasattr(a, "name") else getattr(a, "name") for name, a in agents.items()},
+            "budgets": {name: _budget(a) for name, a in agents.items()},
         }
         venv.close()
         env.close()
@@ -525,6 +590,8 @@ def add_parser(sub):
     b.add_argument("--seeds", type=int, default=None, help=f"number of seeds (default 5; {QUICK_SEEDS} with --quick)")
     b.add_argument("--seed-start", type=int, default=0, help="first seed (default 0)")
     b.add_argument("--results", default="results", help="folder searched for trained SB3 models (default results)")
+    b.add_argument("--no-shipped", dest="no_shipped", action="store_true",
+                   help="do not load the trained models shipped with the package")
     b.add_argument("--model", action="append", metavar="PATH", help="trained SB3 model.zip or its folder (repeatable)")
     b.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument for every env (repeatable)")
     b.add_argument("--quick", action="store_true", help="small grids, short episodes, 2 seeds: <= 3 min")

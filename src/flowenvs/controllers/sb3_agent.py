@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["SB3Agent", "ALGOS"]
+__all__ = ["SB3Agent", "SharedPolicyAgent", "ALGOS"]
 
 ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg")
 """SB3 algorithm names that :meth:`SB3Agent.load` knows (lower case)."""
@@ -104,7 +104,12 @@ class SB3Agent:
                 normalizer = pickle.load(f)
             normalizer.training = False
         label = name or (f"{algo}:{folder.name}" if folder.name else str(algo))
-        agent = cls(model, normalizer, name=label, config=config)
+        if config.get("multiagent"):
+            if env is None:
+                raise ValueError(f"{model_path} is a shared multi-agent policy: load it with env=")
+            agent = SharedPolicyAgent(model, normalizer, env, config["multiagent"], name=label, config=config)
+        else:
+            agent = cls(model, normalizer, name=label, config=config)
         if env is not None:
             agent.check_env(env)
         return agent
@@ -137,3 +142,61 @@ class SB3Agent:
 
     def __repr__(self) -> str:
         return f"SB3Agent({self.name!r})"
+
+
+class SharedPolicyAgent(SB3Agent):
+    """A policy trained on :class:`flowenvs.envs.sb3.SharedPolicyVecEnv` (one policy shared
+    by every actuator point, each seeing its local sensor window) as a controller of the
+    single-agent env: it splits the env's observation into the agents' local views (with
+    their history, kept per batch member and restarted at ``episode_start``), asks the
+    policy for every agent at once and assembles the env's action.
+
+    ``settings``: the :class:`~flowenvs.envs.multiagent.LocalView` arguments of training
+    (``window``, ``history``, ``local_weight``), as ``config.yaml`` records them under
+    ``multiagent``.
+    """
+
+    def __init__(self, model, obs_normalizer, env, settings: dict, name=None, config=None):
+        from ..envs.multiagent import LocalView
+
+        super().__init__(model, obs_normalizer, name=name, config=config)
+        u = getattr(env, "unwrapped", env)
+        self.view = LocalView(u.config, **dict(settings))
+        if tuple(self.view.agent_obs_shape) != tuple(model.observation_space.shape):
+            raise ValueError(
+                f"model {self.name!r} was trained on local observations {tuple(model.observation_space.shape)}; "
+                f"this env gives {self.view.agent_obs_shape}"
+            )
+        self.obs_shape = tuple(u.config.observation_shape)
+        self.action_shape = tuple(u.config.action_shape)
+        self._members = None
+
+    def check_env(self, env) -> None:
+        u = getattr(env, "unwrapped", env)
+        if tuple(u.config.observation_shape) != self.obs_shape or tuple(u.config.action_shape) != self.action_shape:
+            raise ValueError(f"model {self.name!r} was set up for another env's spaces")
+
+    def reset(self, seed: int | None = None) -> None:
+        self._members = None
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        obs = np.asarray(observation, dtype=np.float32)
+        single = obs.shape == self.obs_shape
+        if single:
+            obs = obs[None]
+        B = obs.shape[0]
+        start = np.zeros(B, dtype=bool) if episode_start is None else np.broadcast_to(np.asarray(episode_start, dtype=bool), (B,))
+        if self._members != B:
+            self.view.reset_history(obs)
+            self._members = B
+        else:
+            self.view.push(obs)
+            if start.any():
+                self.view.reset_history(obs, members=np.flatnonzero(start))
+        rows = self.view.agent_obs()
+        flat = rows.reshape((-1,) + rows.shape[2:])
+        if self.obs_normalizer is not None:
+            flat = self.obs_normalizer.normalize_obs(flat).astype(np.float32)
+        a, _ = self.model.predict(flat, deterministic=deterministic)
+        action = self.view.assemble(np.asarray(a).reshape(B, -1))
+        return (action[0] if single else action), state

@@ -1,0 +1,206 @@
+"""The multi-agent view: local windows, action assembly, reward mix, the PettingZoo
+ParallelEnv and the SB3 shared-policy VecEnv."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import flowenvs  # noqa: F401
+from flowenvs.envs.multiagent import RBC_LOCAL_SCALE, LocalView
+
+
+def _cfg(env_id, **kw):
+    return gym.make(env_id, **kw).unwrapped.config
+
+
+def test_windows_are_the_observation_seen_from_each_agent():
+    cfg = _cfg("RBCSuppress-v0", nx=32, nz=17)
+    view = LocalView(cfg, window=7, history=1)
+    rng = np.random.default_rng(0)
+    obs = rng.standard_normal((2,) + cfg.observation_shape).astype(np.float32)
+    w = view.windows(obs)
+    assert w.shape == (2, 32, 3, 7)
+    for j in (0, 5, 31):
+        expect = np.roll(obs, 3 - j, axis=-1)[:, :, :7]
+        np.testing.assert_array_equal(w[:, j], expect)
+    # shift equivariance: the flow shifted by one point is seen by the next agent
+    w1 = view.windows(np.roll(obs, 1, axis=-1))
+    np.testing.assert_array_equal(w1[:, 1:], w[:, :-1])
+
+
+def test_3d_windows_and_assembly_round_trip():
+    cfg = _cfg("RBCSuppress3D-v0", nx=8, nz=17)
+    view = LocalView(cfg, window=3)
+    obs = np.arange(np.prod(cfg.observation_shape), dtype=np.float32).reshape((1,) + cfg.observation_shape)
+    w = view.windows(obs)  # agents row-major (y, x)
+    assert w.shape == (1, 64, 3, 3, 3)
+    k = 2 * 8 + 5  # agent at y = 2, x = 5
+    np.testing.assert_array_equal(w[0, k, :, 1, 1], obs[0, :, 2, 5])
+    np.testing.assert_array_equal(w[0, k, :, 0, 2], obs[0, :, 1, 6])
+    a = np.random.default_rng(1).uniform(-1, 1, (1, 64))
+    np.testing.assert_array_equal(view.assemble(a), a.reshape(1, 8, 8).astype(np.float32))
+
+
+def test_channel_upper_wall_is_mirrored():
+    cfg = _cfg("ChannelDrag-v0")
+    view = LocalView(cfg, window=5)
+    n = cfg.n_act
+    assert view.n_agents == 2 * n
+    obs = np.zeros((1,) + cfg.observation_shape, dtype=np.float32)
+    obs[0, 0] = 2.0  # laminar: +2 at the lower wall, -2 at the upper
+    obs[0, 1] = -2.0
+    c = view.centres(obs)[0, :, 0]
+    np.testing.assert_array_equal(c, np.full(2 * n, 2.0))
+    np.testing.assert_allclose(view.rewards(np.array([0.3]), obs), 0.5 * 0.3)  # local term 0 at laminar
+    a = np.ones((1, 2 * n))
+    env_a = view.assemble(a)[0]
+    np.testing.assert_array_equal(env_a[0], 1.0)  # lower: blowing (+y)
+    np.testing.assert_array_equal(env_a[1], -1.0)  # upper: blowing into the fluid is -y
+
+
+def test_reward_mix_and_history():
+    cfg = _cfg("RBCSuppress-v0", nx=32, nz=17)
+    view = LocalView(cfg, history=3, local_weight=0.25)
+    obs = np.random.default_rng(2).standard_normal((2,) + cfg.observation_shape).astype(np.float32)
+    r = view.rewards(np.array([-1.0, -2.0]), obs)
+    local = -RBC_LOCAL_SCALE * np.mean(obs.astype(np.float64) ** 2, axis=1)  # (2, 32)
+    np.testing.assert_allclose(r, 0.75 * np.array([[-1.0], [-2.0]]) + 0.25 * local, rtol=1e-6)
+    view.reset_history(obs)
+    view.push(obs + 1)
+    o = view.agent_obs()
+    assert o.shape == (2, 32, 9, 33)
+    np.testing.assert_allclose(o[:, :, 0:3], view.windows(obs + 1))  # newest first
+    np.testing.assert_allclose(o[:, :, 3:6], view.windows(obs))
+    np.testing.assert_allclose(o[:, :, 6:9], view.windows(obs))
+    view.reset_history(obs + 5, members=[1])
+    np.testing.assert_allclose(view.agent_obs()[0], o[0])
+    np.testing.assert_allclose(view.agent_obs()[1, :, 0:3], view.windows(obs + 5)[1])
+
+
+@pytest.mark.parametrize("bad", [dict(window=4), dict(window=0), dict(history=0), dict(local_weight=1.5)])
+def test_bad_settings(bad):
+    with pytest.raises(ValueError):
+        LocalView(_cfg("RBCSuppress-v0", nx=32, nz=17), **bad)
+
+
+def test_sensor_grid_must_match_actuators():
+    with pytest.raises(ValueError, match="n_obs = n_act"):
+        LocalView(_cfg("RBCSuppress-v0", nx=32, nz=17, n_obs=16))
+
+
+@pytest.mark.parametrize(
+    "env_id, kw",
+    [("RBCSuppress-v0", dict(nx=32, nz=17, history=2)), ("RBCSuppress3D-v0", dict(nx=8, nz=17, window=3)),
+     ("ChannelDrag-v0", dict(window=9))],
+)
+def test_parallel_api(env_id, kw):
+    pytest.importorskip("pettingzoo")
+    from pettingzoo.test import parallel_api_test
+
+    from flowenvs.envs.pettingzoo import parallel_env
+
+    parallel_api_test(parallel_env(env_id, **kw), num_cycles=10)
+
+
+def test_parallel_env_steps_the_plant_like_the_single_env():
+    pytest.importorskip("pettingzoo")
+    from flowenvs.envs.pettingzoo import parallel_env
+
+    pz = parallel_env("RBCSuppress-v0", nx=32, nz=17, local_weight=0.0)
+    single = gym.make("RBCSuppress-v0", nx=32, nz=17)
+    obs, _ = pz.reset(seed=3)
+    o1, _ = single.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        a = rng.uniform(-1, 1, 32).astype(np.float32)
+        obs, rew, term, trunc, info = pz.step({f"agent_{k}": a[k : k + 1] for k in range(32)})
+        o1, r1, *_ = single.step(a)
+        assert all(v == pytest.approx(r1, rel=1e-12) for v in rew.values())  # global reward only
+        np.testing.assert_array_equal(obs["agent_0"][:, 16], o1[:, 0])  # agent 0 sits at x_0
+
+
+def test_shared_policy_vec_env_rows_and_episode_end():
+    pytest.importorskip("stable_baselines3")
+    from flowenvs.envs.sb3 import SharedPolicyVecEnv
+
+    venv = gym.make_vec("RBCSuppress-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                        nx=32, nz=17, episode_time=0.006)  # 3 env steps
+    env = SharedPolicyVecEnv(venv, window=5, history=2, local_weight=0.5)
+    assert env.num_envs == 64 and env.observation_space.shape == (6, 5)
+    env.seed(0)
+    obs = env.reset()
+    assert obs.shape == (64, 6, 5)
+    for step in range(3):
+        obs, rew, done, infos = env.step(np.zeros((64, 1), np.float32))
+    assert done.all() and infos[0]["TimeLimit.truncated"]
+    assert infos[0]["env_episode"]["l"] == 3 and "terminal_observation" in infos[5]
+    # the terminal observation's newest window is the member's final reading
+    assert not np.allclose(infos[0]["terminal_observation"], obs[0])
+
+
+def test_process_vec_env_equals_one_process():
+    pytest.importorskip("stable_baselines3")
+    from flowenvs.envs.sb3 import ProcessVecEnv, SB3VecEnv
+
+    def make():
+        return SB3VecEnv(gym.make_vec("RBCSuppress-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                                      nx=16, nz=13, n_act=8, n_obs=8, episode_time=0.004))
+
+    multi = ProcessVecEnv([make, make])
+    try:
+        assert multi.num_envs == 4
+        multi.seed(7)
+        one, two = make(), make()
+        one.seed(7)
+        two.seed(1007)  # worker w gets seed + 1000 w
+        o = multi.reset()
+        np.testing.assert_array_equal(o, np.concatenate([one.reset(), two.reset()]))
+        a = np.random.default_rng(0).uniform(-1, 1, (4, 8)).astype(np.float32)
+        for _ in range(3):  # past an episode end (2 steps): the autoreset too
+            o, r, d, infos = multi.step(a)
+            o1, r1, d1, _ = one.step(a[:2])
+            o2, r2, d2, _ = two.step(a[2:])
+            np.testing.assert_array_equal(o, np.concatenate([o1, o2]))
+            np.testing.assert_array_equal(r, np.concatenate([r1, r2]))
+            np.testing.assert_array_equal(d, np.concatenate([d1, d2]))
+        assert multi.get_attr("config")[0].nx == 16
+    finally:
+        multi.close()
+
+
+def test_shared_policy_agent_drives_the_single_env(tmp_path):
+    """A shared policy trained through baselines/train.py loads as a controller of the
+    single-agent env and acts as the policy on every agent's local view."""
+    pytest.importorskip("stable_baselines3")
+    import importlib.util
+    from pathlib import Path
+
+    import yaml
+
+    from flowenvs.controllers.sb3_agent import SB3Agent, SharedPolicyAgent
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("flowenvs_train_ma", root / "baselines" / "train.py")
+    train = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(train)
+    cfg = yaml.safe_load((root / "baselines" / "configs" / "RBCSuppress-v0.yaml").read_text())
+    cfg["ppo"].update(n_steps=4, batch_size=64, multiagent={"window": 3, "history": 2, "local_weight": 0.0})
+    path = tmp_path / "cfg.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    kw = dict(nx=32, nz=13, episode_time=0.01)
+    rec = train.train("RBCSuppress-v0", "ppo", timesteps=512, num_envs=2, out=tmp_path / "m", env_kwargs=kw,
+                      config_path=path, progress=False, eval_episodes=2)
+    assert rec["multiagent"]["history"] == 2 and rec["env_steps"] == 512 // 32
+    env = gym.make("RBCSuppress-v0", **kw)
+    agent = SB3Agent.load(tmp_path / "m", env=env)
+    assert isinstance(agent, SharedPolicyAgent)
+    obs, _ = env.reset(seed=0)
+    a, _ = agent.predict(obs, episode_start=np.array([True]))
+    # by hand: the local windows (history = the first reading twice), normalised, the policy
+    view = LocalView(env.unwrapped.config, window=3, history=2)
+    view.reset_history(obs[None])
+    rows = agent.obs_normalizer.normalize_obs(view.agent_obs()[0])
+    expect = agent.model.predict(rows, deterministic=True)[0].reshape(32)
+    np.testing.assert_allclose(a, np.clip(expect, -1, 1), rtol=1e-6)
+    with pytest.raises(ValueError, match="shared multi-agent policy"):
+        SB3Agent.load(tmp_path / "m")
