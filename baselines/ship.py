@@ -4,7 +4,7 @@
 Command (from the repository root; needs the ``rl`` extra)::
 
     python baselines/ship.py results/RBCSuppress-v0/ppo-seed0 [--name ppo-ma-seed0]
-        [--check-time T] [--check-seed S]
+        [--check-time T] [--check-seed S] [--check-kw KEY=VALUE ...]
 
 Copies ``model.zip``, ``vecnormalize.pkl``, ``config.yaml``, ``curve.csv`` and
 ``curve.png`` (each must be under 1 MB), then runs one deterministic episode of
@@ -31,7 +31,7 @@ FILES = ("model.zip", "vecnormalize.pkl", "config.yaml", "curve.csv", "curve.png
 MAX_BYTES = 1_000_000
 
 
-def check_record(folder: Path, episode_time: float, seed: int) -> dict:
+def check_record(folder: Path, episode_time: float, seed: int, extra_kwargs: dict | None = None) -> dict:
     """Run the shipped model for one short deterministic episode; the numbers to replay."""
     import gymnasium as gym
     import yaml
@@ -41,7 +41,7 @@ def check_record(folder: Path, episode_time: float, seed: int) -> dict:
     from flowenvs.controllers.sb3_agent import SB3Agent
 
     rec = yaml.safe_load((folder / "config.yaml").read_text())
-    kwargs = {**(rec.get("env_kwargs") or {}), "episode_time": float(episode_time)}
+    kwargs = {**(rec.get("env_kwargs") or {}), **(extra_kwargs or {}), "episode_time": float(episode_time)}
     env = gym.make(rec["env_id"], **kwargs)
     agent = SB3Agent.load(folder, env=env)
     ep = run_episode(env, agent, seed)
@@ -64,6 +64,8 @@ def main(argv=None) -> int:
     p.add_argument("--name", default=None, help="folder name under models/ENV_ID (default: the run's)")
     p.add_argument("--check-time", type=float, default=0.1)
     p.add_argument("--check-seed", type=int, default=0)
+    p.add_argument("--check-kw", action="append", metavar="KEY=VALUE",
+                   help="env keyword argument of the check episode only (e.g. initial_state=perturbed)")
     args = p.parse_args(argv)
     run = Path(args.run)
     rec = yaml.safe_load((run / "config.yaml").read_text())
@@ -78,7 +80,9 @@ def main(argv=None) -> int:
         if src.stat().st_size > MAX_BYTES:
             raise SystemExit(f"{src} is {src.stat().st_size} bytes: over the 1 MB a shipped file may have")
         shutil.copy2(src, dest / f)
-    check = check_record(dest, args.check_time, args.check_seed)
+    from flowenvs.agents import parse_kwargs
+
+    check = check_record(dest, args.check_time, args.check_seed, parse_kwargs(args.check_kw))
     (dest / "check.yaml").write_text(yaml.safe_dump(check, sort_keys=False))
     print(f"shipped {run} -> {dest}: check return {check['return']:.6g} over {check['steps']} steps")
     return 0

@@ -6,7 +6,7 @@ Command (from the repository root; needs the ``rl`` extra)::
         [--num-envs N] [--out results/RBCLinear-v0/ppo-seed0] [--kw KEY=VALUE ...]
 
 Hyperparameters come from ``baselines/configs/<ENV_ID>.yaml`` (one per registered id,
-with ``ppo``, ``sac`` and ``td3`` sections; the layout is described at the top of
+with ``ppo``, ``sac``, ``td3`` (and, where tuned, ``ars``) sections; the layout is described at the top of
 ``RBCLinear-v0.yaml``); the command line overrides the budget, the seed, the number of
 envs and env keyword arguments.  The batched env (``vector_entry_point``) runs under
 :class:`flowenvs.envs.sb3.SB3VecEnv`, with ``VecMonitor`` (raw episode returns) and, when
@@ -46,7 +46,9 @@ import numpy as np  # noqa: E402
 from flowenvs.agents import parse_kwargs  # noqa: E402  (the CLI's KEY=VALUE parsing)
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-ALGOS = ("ppo", "sac", "td3")
+ALGOS = ("ppo", "sac", "td3", "ars")
+"""Algorithms of ``--algo``: stable-baselines3's PPO, SAC, TD3 and sb3-contrib's ARS
+(augmented random search, a linear policy searched in parameter space)."""
 TRAIN_SEEDS_FROM = 1_000_000
 """Training with ``--seed S`` resets member ``i`` first with the env seed
 ``TRAIN_SEEDS_FROM + 1000 S + i`` (then each member's own stream goes on), so no training
@@ -311,7 +313,10 @@ def train(
     if vn_kw is not None:
         vn_kw = {"gamma": hp.get("gamma", 0.99), **vn_kw}
         venv = VecNormalize(venv, **vn_kw)
-    Algo = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
+    if algo == "ars":
+        from sb3_contrib import ARS as Algo
+    else:
+        Algo = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
     model = Algo(policy, venv, seed=seed, device=device, verbose=verbose, **hp)
     env_seed = TRAIN_SEEDS_FROM + 1000 * int(seed)
     venv.seed(env_seed)  # after the constructor, which seeds the env with `seed` itself

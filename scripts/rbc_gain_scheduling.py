@@ -115,7 +115,8 @@ def main(argv=None):
     if any(v is not None for v in custom.values()):
         base = DESIGNS["robust"]
         designs = {"custom": {k: base[k] if v is None else v for k, v in custom.items()}}
-    env = gym.make("RBCSuppress-v0", Ra=Ra1, episode_time=T, ra_schedule=((args.t_step, Ra2),))
+    env = gym.make("RBCSuppress-v0", Ra=Ra1, episode_time=T, ra_schedule=((args.t_step, Ra2),),
+                   random_phase=False)  # the rolls at the phase of the seed's case 3 (tests: phase matters)
     fig, axes = plt.subplots(1, len(designs), figsize=(6.5 * len(designs), 4.2), squeeze=False, sharey=True)
     print("| design | case | max abs(Nu-1) in [t_step-0.05, t_step] | t end | Nu at end | outcome | run s |")
     print("|---|---|---|---|---|---|---|")

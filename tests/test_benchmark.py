@@ -177,12 +177,21 @@ def test_benchmark_runs_saved_models(tiny_model, tmp_path, capsys):
     assert find_models(results, "RBCSuppress-v0") == []
     bench = tmp_path / "b"
     rc = main(["benchmark", "--env", "RBCLinear-v0", "--seeds", "1", "--agent", "zero", "--results", str(results),
-               "--model", str(out), "--kw", "episode_time=0.01", "--out", str(bench), "--quiet"])
+               "--model", str(out), "--kw", "episode_time=0.01", "--out", str(bench), "--quiet", "--no-shipped"])
     assert rc == 0
     rec = json.loads((bench / "results.json").read_text())
     m = rec["envs"]["RBCLinear-v0"]["metrics"]
     assert list(m) == ["zero", "ppo:ppo-tiny"]  # found twice (folder and scan), run once
     assert "ppo:ppo-tiny" in capsys.readouterr().out
+    # by default the models shipped with the package run too, with their training budget
+    rc = main(["benchmark", "--env", "RBCLinear-v0", "--seeds", "1", "--agent", "zero", "--kw", "episode_time=0.01",
+               "--out", str(bench), "--quiet"])
+    rec = json.loads((bench / "results.json").read_text())
+    shipped = [a for a in rec["envs"]["RBCLinear-v0"]["metrics"] if a.startswith("ars:ars-local-seed")]
+    assert rc == 0 and shipped
+    budget = rec["envs"]["RBCLinear-v0"]["budgets"][shipped[0]]
+    assert budget["env_steps"] == budget["sb3_steps"] // 4 and budget["wall_s"] > 0  # 4 agents per plant step
+    assert "train env steps" in (bench / "table.md").read_text()
 
 
 def test_run_command_takes_a_model(tiny_model, tmp_path):
@@ -202,10 +211,15 @@ def test_every_id_has_a_training_config(env_id):
         assert cfg["timesteps"] > 0 and cfg["num_envs"] >= 1 and cfg["hyperparams"]
         if algo == "ppo":
             hp = cfg["hyperparams"]
-            assert (hp["n_steps"] * cfg["num_envs"]) % hp["batch_size"] == 0
+            rows = cfg["num_envs"]
+            if cfg["multiagent"]:  # a shared policy: every agent of every member is a row
+                from flowenvs.envs.multiagent import LocalView
+
+                rows *= LocalView(gym.make(env_id, **cfg["env_kwargs"]).unwrapped.config, **cfg["multiagent"]).n_agents
+            assert (hp["n_steps"] * rows) % hp["batch_size"] == 0
 
 
-@pytest.mark.parametrize("algo", ["sac", "td3"])
+@pytest.mark.parametrize("algo", ["sac", "td3", "ars"])
 def test_off_policy_configs_build_and_train(algo, tmp_path):
     pytest.importorskip("stable_baselines3")
     rec = _train_module().train("RBCLinear-v0", algo, timesteps=64, seed=0, num_envs=2, out=tmp_path,

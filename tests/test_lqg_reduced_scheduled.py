@@ -291,8 +291,13 @@ def test_high_ra_gains_from_the_start(weights, survives):
     loop-transfer recovery) it suppresses the Ra = 1e4 rolls and holds through the step
     (Nu - 1 = 5e-6 at the step, 7e-6 at t = 0.7, 5e-11 at t = 1); with weak recovery (beta 10, no decay
     rate) it saturates, never suppresses and diverges after the step (t = 0.44), as the
-    seed reports.  About 2 s each."""
-    env = gym.make("RBCSuppress-v0", episode_time=0.7, ra_schedule=((0.4, 2e4),))
+    seed reports, from the rolls at the phase the seed's computation had
+    (``random_phase=False``: roll extrema on actuator points).  Found with the rolls
+    shifted (seeds 0-3 of the default random phase): the weak design suppresses them too
+    (Nu - 1 of 2e-4 to 3e-3 just before the step, 7e-6 at t = 0.7), so the seed's case 3
+    divergence depends on where the rolls sit against the 32 actuator points.  About 2 s
+    each."""
+    env = gym.make("RBCSuppress-v0", episode_time=0.7, ra_schedule=((0.4, 2e4),), random_phase=False)
     hi = LQGController.from_env(env, Ra_design=2e4, gamma=0.1, **weights)
     t, dnu, info = _episode(env, hi)
     env.close()
@@ -301,6 +306,9 @@ def test_high_ra_gains_from_the_start(weights, survives):
         assert not info["diverged"] and pre < 1e-4 and abs(dnu[-1]) < 1e-4 and t[-1] == pytest.approx(0.7)
     else:
         assert pre > 0.1 and (info["diverged"] or abs(dnu[-1]) > 0.1)
+        shifted = gym.make("RBCSuppress-v0", episode_time=0.7, ra_schedule=((0.4, 2e4),))
+        t, dnu, info = _episode(shifted, hi)  # seed 0: another phase
+        assert not info["diverged"] and abs(dnu[-1]) < 1e-4
 
 
 def test_stability_limit_of_a_high_gain_design_near_seed():

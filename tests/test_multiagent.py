@@ -204,3 +204,29 @@ def test_shared_policy_agent_drives_the_single_env(tmp_path):
     np.testing.assert_allclose(a, np.clip(expect, -1, 1), rtol=1e-6)
     with pytest.raises(ValueError, match="shared multi-agent policy"):
         SB3Agent.load(tmp_path / "m")
+
+
+LEARN_STEPS = 1_600_000  # SB3 steps (32 agents x 8 members per plant step): 6.25e3 env steps
+LEARN_FRACTION = 0.5  # of zero control's cost; found 0.40 (-95.9 against -240; 0.71 at half the budget)
+
+
+@pytest.mark.rl
+def test_shared_local_policy_learns_to_suppress_convection(tmp_path):
+    """Known answer: PPO with the shared local linear policy of
+    baselines/configs/RBCSuppress-v0.yaml, on a coarse grid and a short episode, lowers the
+    cost of the rolls well below zero control's on held-out phases within a small budget
+    (the static local law it converges to suppresses the rolls; docs/learners.md).  About
+    30 s on 2 idle cores."""
+    pytest.importorskip("stable_baselines3")
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("flowenvs_train_learn", root / "baselines" / "train.py")
+    train = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(train)
+    kw = dict(nx=32, nz=17, episode_time=0.3)
+    rec = train.train("RBCSuppress-v0", "ppo", timesteps=LEARN_STEPS, seed=0, out=tmp_path, env_kwargs=kw,
+                      progress=False, eval_episodes=2)
+    ev = rec["evaluation"]
+    assert ev["mean_return"] > LEARN_FRACTION * ev["zero_control_mean_return"], ev

@@ -1,27 +1,31 @@
 # Hyperparameters of baselines/train.py for ChannelDrag-v0 (2D channel DNS, net power
 # saving reward).  Layout: see RBCLinear-v0.yaml.
 #
-# Untuned starting points.  Episodes are 1000 env steps (100 h/U_c) at the defaults; a
-# vector env of 4 members steps about 100 env steps/s on 2 cores (measured by the
-# benchmark: 2 members, 100 steps in about 2 s), so 2e5 PPO steps take about half an hour
-# of plant time.  Rewards are O(1e-1) per step (0 for laminar flow without control);
-# reward normalisation rescales them.  The action is (2 walls, n_act).
+# PPO: a shared local policy (docs/learners.md): each of the 2 x 32 wall points is an
+# agent that reads the streamwise wall shear at its own point and the 2 points either side
+# (window 5; the upper wall seen mirrored) and sets its own wall velocity.  Untuned, and
+# the task is hard for any feedback law: the default start is laminar flow (the
+# perturbation is zero, so a law of the shear perturbation acts only on what its own
+# exploration made), and the reward is the net power saving, 0 without control; the
+# travelling wave (an open-loop forcing) loses net power at these settings.  A learner
+# that learns to stay quiet scores about 0.  Episodes are 1000 env steps (100 h/U_c).
 env_kwargs: {}
 num_envs: 4
 vecnormalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, clip_reward: 10.0}
 
 ppo:
-  timesteps: 200000
+  timesteps: 2000000
+  multiagent: {window: 5, history: 1, local_weight: 0.0}
   policy: MlpPolicy
-  n_steps: 250
-  batch_size: 250
-  n_epochs: 10
-  learning_rate: 3.0e-4
-  gamma: 0.99
+  n_steps: 200
+  batch_size: 6400
+  n_epochs: 5
+  learning_rate: 1.0e-3
+  gamma: 0.98
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {log_std_init: -1.0, net_arch: [128, 128]}
+  policy_kwargs: {log_std_init: -1.0, net_arch: {pi: [], vf: [64, 64]}}
 
 sac:
   timesteps: 100000

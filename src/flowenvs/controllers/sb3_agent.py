@@ -22,8 +22,11 @@ import numpy as np
 
 __all__ = ["SB3Agent", "SharedPolicyAgent", "ALGOS"]
 
-ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg")
-"""SB3 algorithm names that :meth:`SB3Agent.load` knows (lower case)."""
+ALGOS = ("ppo", "sac", "td3", "a2c", "ddpg", "ars", "tqc", "recurrentppo")
+"""Algorithm names that :meth:`SB3Agent.load` knows (lower case): stable-baselines3's and
+sb3-contrib's (ARS, TQC, RecurrentPPO)."""
+
+_CONTRIB = {"ars": "ARS", "tqc": "TQC", "recurrentppo": "RecurrentPPO"}
 
 
 def _algo_class(name: str):
@@ -37,6 +40,12 @@ def _algo_class(name: str):
     name = name.lower()
     if name not in ALGOS:
         raise ValueError(f"unknown algorithm {name!r}; known: {ALGOS}")
+    if name in _CONTRIB:
+        try:
+            import sb3_contrib
+        except ImportError as e:
+            raise ImportError(f"loading a {name} model needs sb3-contrib: pip install 'flowenvs[rl]'") from e
+        return getattr(sb3_contrib, _CONTRIB[name])
     return getattr(sb3, name.upper())
 
 

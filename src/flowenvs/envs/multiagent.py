@@ -119,12 +119,17 @@ class LocalView:
         Number of past readings each agent sees (1: the current one only), newest first.
     local_weight : float
         Weight of the local reward in ``[0, 1]``.
+    obs_scale : float
+        Factor on every reading the agents see (default 1).  For training without
+        observation normalisation on a plant whose readings are far from O(1) (the linear
+        twin's start has theta of about 1e-2).
 
     The observation grid must match the actuator grid (``n_obs == n_act``): agent ``j``
     sits at the sensor column ``j``.
     """
 
-    def __init__(self, config, window: int | None = None, history: int = 1, local_weight: float = 0.5):
+    def __init__(self, config, window: int | None = None, history: int = 1, local_weight: float = 0.5,
+                 obs_scale: float = 1.0):
         self.layout = agent_layout(config)
         obs_shape = tuple(config.observation_shape)
         act_shape = tuple(config.action_shape)
@@ -145,7 +150,10 @@ class LocalView:
             raise ValueError(f"history must be an integer >= 1, got {history!r}")
         if not 0.0 <= float(local_weight) <= 1.0:
             raise ValueError(f"local_weight must be in [0, 1], got {local_weight!r}")
+        if not (np.isfinite(obs_scale) and obs_scale > 0):
+            raise ValueError(f"obs_scale must be positive and finite, got {obs_scale!r}")
         self.window, self.history, self.local_weight = int(window), int(history), float(local_weight)
+        self.obs_scale = float(obs_scale)
         self.obs_shape, self.action_shape = obs_shape, act_shape
         self.rows = len(self.layout.groups[0][1])
         self.points = int(np.prod(self.spatial))
@@ -199,9 +207,11 @@ class LocalView:
         self._buf = np.concatenate([w[:, :, None], self._buf[:, :, :-1]], axis=2)
 
     def agent_obs(self) -> np.ndarray:
-        """The history as agent observations, ``(B, n_agents, *agent_obs_shape)``."""
+        """The history as agent observations, ``(B, n_agents, *agent_obs_shape)``, times
+        ``obs_scale``."""
         b = self._buf
-        return b.reshape(b.shape[:2] + self.agent_obs_shape)
+        out = b.reshape(b.shape[:2] + self.agent_obs_shape)
+        return out * np.float32(self.obs_scale) if self.obs_scale != 1.0 else out
 
     # ---------------------------------------------------------------- actions, rewards
     def assemble(self, actions: np.ndarray) -> np.ndarray:
@@ -223,4 +233,5 @@ class LocalView:
         return (1.0 - self.local_weight) * r + self.local_weight * loc
 
     def settings(self) -> dict:
-        return {"window": self.window, "history": self.history, "local_weight": self.local_weight}
+        return {"window": self.window, "history": self.history, "local_weight": self.local_weight,
+                "obs_scale": self.obs_scale}

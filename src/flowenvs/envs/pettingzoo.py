@@ -48,7 +48,7 @@ class FlowParallelEnv(ParallelEnv):
     ----------
     env_id : str
         A registered convection or channel id (``RBCSuppress-v0``, ``ChannelDrag-v0``, ...).
-    window, history, local_weight :
+    window, history, local_weight, obs_scale :
         See :class:`~flowenvs.envs.multiagent.LocalView`.
     **kwargs :
         Keyword arguments of the env (``n_obs`` must equal ``n_act``).
@@ -57,15 +57,16 @@ class FlowParallelEnv(ParallelEnv):
     metadata = {"name": "flowenvs_parallel_v0", "render_modes": ["rgb_array"]}
 
     def __init__(self, env_id: str, window=None, history: int = 1, local_weight: float = 0.5,
-                 render_mode=None, **kwargs):
+                 obs_scale: float = 1.0, render_mode=None, **kwargs):
         import flowenvs  # noqa: F401  (registers the ids)
 
         self.env = gym.make(env_id, render_mode=render_mode, **kwargs).unwrapped
         self.render_mode = render_mode
-        self.view = LocalView(self.env.config, window=window, history=history, local_weight=local_weight)
+        self.view = LocalView(self.env.config, window=window, history=history, local_weight=local_weight,
+                              obs_scale=obs_scale)
         self.possible_agents = [f"agent_{k}" for k in range(self.view.n_agents)]
         self.agents: list[str] = []
-        b = float(self.env.config.observation_bound)
+        b = float(self.env.config.observation_bound) * self.view.obs_scale
         self._obs_space = spaces.Box(-b, b, shape=self.view.agent_obs_shape, dtype=np.float32)
         self._act_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 

@@ -171,21 +171,21 @@ class SharedPolicyVecEnv(VecEnv):
     ----------
     venv : gymnasium.vector.VectorEnv
         A flowenvs batched env (``vector_entry_point``).
-    window, history, local_weight :
+    window, history, local_weight, obs_scale :
         See :class:`flowenvs.envs.multiagent.LocalView`.
     """
 
-    def __init__(self, venv, window=None, history: int = 1, local_weight: float = 0.5):
+    def __init__(self, venv, window=None, history: int = 1, local_weight: float = 0.5, obs_scale: float = 1.0):
         from gymnasium import spaces
 
         from .multiagent import LocalView
 
         self.inner = SB3VecEnv(venv)
         cfg = getattr(venv, "config", None) or venv.unwrapped.config
-        self.view = LocalView(cfg, window=window, history=history, local_weight=local_weight)
+        self.view = LocalView(cfg, window=window, history=history, local_weight=local_weight, obs_scale=obs_scale)
+        b = float(cfg.observation_bound) * self.view.obs_scale
         self.members = self.inner.num_envs
         self.n_agents = self.view.n_agents
-        b = float(cfg.observation_bound)
         obs_space = spaces.Box(-b, b, shape=self.view.agent_obs_shape, dtype=np.float32)
         act_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         super().__init__(self.members * self.n_agents, obs_space, act_space)
