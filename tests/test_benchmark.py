@@ -225,3 +225,21 @@ def test_off_policy_configs_build_and_train(algo, tmp_path):
     rec = _train_module().train("RBCLinear-v0", algo, timesteps=64, seed=0, num_envs=2, out=tmp_path,
                                 progress=False, eval_episodes=0)
     assert rec["algo"] == algo and (tmp_path / "model.zip").is_file()
+
+
+def test_tune_runs_trials_and_writes_the_best_section(tmp_path):
+    pytest.importorskip("optuna")
+    import subprocess
+    import sys
+
+    import yaml
+
+    out = tmp_path / "tune"
+    r = subprocess.run([sys.executable, str(ROOT / "baselines" / "tune.py"), "RBCLinear-v0", "--trials", "2",
+                        "--timesteps", "128", "--eval-episodes", "1", "--out", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    best = yaml.safe_load((out / "best.yaml").read_text())["ppo"]
+    assert {"learning_rate", "gamma", "n_steps", "policy_kwargs"} <= set(best)
+    assert (out / "trial-0" / "model.zip").is_file() and (out / "trial-1" / "config.yaml").is_file()
+    assert "best trial" in r.stdout

@@ -26,7 +26,7 @@ CHECKS = sorted(SHIPPED_MODELS.glob("*/*/check.yaml"))
 
 def test_models_are_shipped():
     shipped = {p.parent.parent.name for p in CHECKS}
-    assert {"RBCSuppress-v0", "RBCLinear-v0"} <= shipped, sorted(shipped)
+    assert {"RBCSuppress-v0", "RBCSuppress3D-v0", "RBCLinear-v0", "ChannelDrag-v0"} <= shipped, sorted(shipped)
     for check in CHECKS:
         for f in check.parent.iterdir():
             assert f.stat().st_size < 1_000_000, f

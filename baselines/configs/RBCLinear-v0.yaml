@@ -59,3 +59,26 @@ td3:
   gradient_steps: 1
   action_noise: {type: normal, sigma: 0.1}
   policy_kwargs: {net_arch: [64, 64]}
+
+# ARS (sb3-contrib's augmented random search) on the shared local view (as the convection
+# DNS config: every actuator point an agent reading theta at its own x on the three planes,
+# one linear law for all): the search is over 3 gains and a bias, in parameter space.  It
+# gets close to the LQG where PPO does not: the cost over the gains of a static law is not
+# convex (docs/learners.md: from zero gains, raising the mid-plane gain alone first makes
+# things worse), a valley that the local policy gradient of PPO follows into a poorer law,
+# while ARS's parameter perturbations step over it.  ARS on the whole observation (a 12 x
+# 4 linear map, n_delta 16, n_top 8, 1e6 steps): -1515 +- 340 over 8 held-out states (the
+# law is not shift-equivariant, so the phases of the start matter).  The local law: -1009
+# (seed 0; LQG -1255) after 8e6 SB3 steps = 2.5e5 env steps (4 agents x 8 members per
+# plant step), about 6 minutes.  Rewards unnormalised (ARS ranks returns), observations
+# normalised.
+ars:
+  timesteps: 8000000
+  multiagent: {window: 1, history: 1, local_weight: 0.0}
+  vecnormalize: {norm_obs: true, norm_reward: false}
+  policy: LinearPolicy
+  n_delta: 8
+  n_top: 4
+  delta_std: 0.05
+  learning_rate: 0.03
+  zero_policy: true

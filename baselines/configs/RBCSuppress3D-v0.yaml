@@ -1,26 +1,33 @@
 # Hyperparameters of baselines/train.py for RBCSuppress3D-v0 (3D DNS, Nusselt reward).
 # Layout: see RBCLinear-v0.yaml.
 #
-# Untuned starting points.  The plant is the costliest: about 110 env steps/s for a vector
-# env of 4 members at the defaults (nx = ny = 16, nz = 25), so 2e5 PPO steps take about
-# half an hour of plant time.  The (3, 16, 16) observation and (16, 16) action are
-# flattened by the MlpPolicy (768 inputs, 256 outputs).
+# PPO: the shared local linear law of RBCSuppress-v0.yaml (see its comments and
+# docs/learners.md), here with 16 x 16 = 256 agents per member (one per heater point), each
+# reading theta at its own (x, y) on the three planes.  4 members x 256 agents = 1024 SB3
+# rows per plant step; 1.2e7 SB3 steps = 4.7e4 env steps.  Rollouts of 25 steps (25600
+# samples, as the 2D config's 100 x 256) give enough PPO updates: with 100-step rollouts
+# (102400 samples, 78 updates in 8e6 steps) the learner ended at -459, worse than zero
+# control (-418).  The static law with K = (10, 30, 12) returns -36 here (LQG -46).  The plant: about 110 env steps/s
+# for a vector env of 4 members at the defaults (nx = ny = 16, nz = 25).
+# SAC and TD3: untuned single-agent starting points (the (3, 16, 16) observation and
+# (16, 16) action flattened by the MlpPolicy: 768 inputs, 256 outputs).
 env_kwargs: {}
 num_envs: 4
 vecnormalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, clip_reward: 10.0}
 
 ppo:
-  timesteps: 200000
+  timesteps: 12000000
+  multiagent: {window: 1, history: 1, local_weight: 0.0}
   policy: MlpPolicy
-  n_steps: 300
-  batch_size: 200
-  n_epochs: 10
-  learning_rate: 3.0e-4
-  gamma: 0.99
+  n_steps: 25
+  batch_size: 3200
+  n_epochs: 5
+  learning_rate: 1.0e-3
+  gamma: 0.98
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {log_std_init: -1.0, net_arch: [256, 256]}
+  policy_kwargs: {log_std_init: -1.0, net_arch: {pi: [], vf: [64, 64]}}
 
 sac:
   timesteps: 100000

@@ -32,6 +32,7 @@ uses 2 seeds; the output says so.
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import math
 import sys
@@ -125,7 +126,11 @@ def _agents_for(env_id, env, args, notes: list) -> dict:
         paths += find_models(args.results, env_id)
     seen = set()
     for p in paths:
-        key = (p / "model.zip" if p.is_dir() else p).resolve()
+        zip_path = p / "model.zip" if p.is_dir() else p
+        try:  # the same model found twice (a shipped model and its training folder): once
+            key = hashlib.sha1(zip_path.read_bytes()).hexdigest()
+        except OSError:
+            key = str(zip_path)
         if key in seen:
             continue
         seen.add(key)

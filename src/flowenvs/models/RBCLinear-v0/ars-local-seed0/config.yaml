@@ -1,0 +1,72 @@
+env_id: RBCLinear-v0
+env_kwargs: {}
+env_config:
+  Ra: 10000.0
+  Pr: 7.0
+  alpha_x: 3.0
+  nx: 4
+  nz: 17
+  dt: 0.0004
+  scheme: sbdf2
+  sensor_heights:
+  - 0.2
+  - 0.5
+  - 0.8
+  control_interval: 5
+  episode_time: 0.05
+  theta_max: 1.5
+  n_act: 4
+  n_obs: 4
+  control_penalty: 0.01
+  noise: 0.0
+  zero_mean_action: true
+  max_theta_rms: 1.0
+  linear: true
+  reward: quadratic
+  initial_state: modes
+  init_amplitude: 0.01
+  ra_schedule: []
+  random_phase: true
+algo: ars
+policy: LinearPolicy
+hyperparams:
+  policy: LinearPolicy
+  n_delta: 8
+  n_top: 4
+  delta_std: 0.05
+  learning_rate: 0.03
+  zero_policy: true
+vecnormalize:
+  gamma: 0.99
+  norm_obs: true
+  norm_reward: false
+multiagent:
+  window: 1
+  history: 1
+  local_weight: 0.0
+seed: 0
+train_env_seeds_from: 1000000
+num_envs: 8
+workers: 1
+timesteps: 8000000
+env_steps: 2000000
+config_file: /work/main/baselines/configs/RBCLinear-v0.yaml
+wall_s: 339.88
+evaluation:
+  episodes: 8
+  seeds_from: 10000
+  mean_return: -1008.9877007007599
+  std_return: 2.215497510409518e-05
+  zero_control_mean_return: -4256.179219841957
+package_version: 0.2.0
+provenance:
+  flowenvs_version: 0.2.0
+  git_commit: fe1e359249dd9bbee09e9e785376f4356fc3f29c
+  python: 3.11.7
+  platform: Linux-6.18.44-fc-v2633-x86_64-with-glibc2.36
+  numpy: 2.4.6
+  gymnasium: 1.4.0
+  stable_baselines3: 2.9.2
+  torch: 2.13.0+cpu
+command: baselines/train.py RBCLinear-v0 --algo ars --seed 0 --timesteps 8000000 --out
+  results/RBCLinear-v0/ars-local-seed0 --eval-episodes 8
