@@ -1,8 +1,9 @@
-"""API conformance of the channel environments (tier 3 of the test tiers, docs/adding-a-plant.md), and the physics
-they must keep: check_env on every channel id, seeded determinism, pickling, VectorEnv ==
-N single envs (gymnasium's own SyncVectorEnv) through autoresets, bad input, divergence
-handling, clipping, the laminar fixed point and the reward's energy bookkeeping.  Small
-grids keep the file fast.
+"""The channel environments' own behaviour (tier 3 of the test tiers, docs/adding-a-plant.md), and the physics
+they must keep: check_env with the channel options, defaults, invalid arguments,
+divergence handling (also in a vector env), clipping, the laminar fixed point and the
+reward's energy bookkeeping.  The API contract shared by every registered id (check_env,
+seeding, pickling, VectorEnv == N single envs, bad actions, ResetNeeded, rendering) is
+in test_env_contract.py.  Small grids keep the file fast.
 """
 
 from __future__ import annotations
@@ -16,23 +17,20 @@ import numpy as np
 import pytest
 from gymnasium.error import ResetNeeded
 from gymnasium.utils.env_checker import check_env
-from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import flowenvs  # noqa: F401  (registers the ids)
 from flowenvs.envs.channel import (
     INFO_KEYS,
     ChannelDrag3DConfig,
     ChannelDrag3DEnv,
-    ChannelDrag3DVectorEnv,
     ChannelDragConfig,
     ChannelDragEnv,
     ChannelDragVectorEnv,
     ChannelLinearConfig,
     ChannelLinearEnv,
-    ChannelLinearVectorEnv,
 )
 from flowenvs.physics.channel import FLUX
-from flowenvs.registration import ENV_TABLE, register_envs
+from flowenvs.registration import ENV_TABLE
 
 IDS = [e["id"] for e in ENV_TABLE if e["id"].startswith("Channel")]
 SMALL = {
@@ -41,8 +39,6 @@ SMALL = {
     "ChannelLinear-v0": dict(nx=8, ny=17, n_act=8, n_obs=8, dt=0.02, control_interval=2),
 }
 SINGLE = {"ChannelDrag-v0": ChannelDragEnv, "ChannelDrag3D-v0": ChannelDrag3DEnv, "ChannelLinear-v0": ChannelLinearEnv}
-VECTOR = {"ChannelDrag-v0": ChannelDragVectorEnv, "ChannelDrag3D-v0": ChannelDrag3DVectorEnv,
-          "ChannelLinear-v0": ChannelLinearVectorEnv}
 PERTURBED = dict(initial_state="perturbed", init_amplitude=0.02)
 
 
@@ -55,41 +51,7 @@ def random_actions(space, n, seed, scale=1.2):
     return [rng.uniform(-scale, scale, space.shape).astype(np.float32) for _ in range(n)]
 
 
-def assert_infos_equal(a: dict, b: dict):
-    assert sorted(a) == sorted(b)
-    for k in a:
-        np.testing.assert_array_equal(a[k], b[k], err_msg=k)  # NaN == NaN here
-
-
-# ----------------------------------------------------------------------------- registry
-def test_registry_table():
-    assert set(IDS) == {"ChannelDrag-v0", "ChannelDrag3D-v0", "ChannelLinear-v0"}
-    assert set(IDS) <= set(register_envs())  # idempotent
-    for env_id in IDS:
-        assert gym.spec(env_id).vector_entry_point is not None
-
-
-@pytest.mark.parametrize("env_id", IDS)
-def test_make_vec_uses_vector_entry_point(env_id):
-    envs = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", **SMALL[env_id])
-    assert isinstance(envs, VECTOR[env_id])
-    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    assert envs.plant.batch == 2
-    assert envs.observation_space.shape == (2,) + envs.single_observation_space.shape
-    assert envs.action_space.shape == (2,) + envs.single_action_space.shape
-
-
 # ----------------------------------------------------------------------------- check_env
-@pytest.mark.parametrize("small", [True, False], ids=["small", "default"])
-@pytest.mark.parametrize("env_id", IDS)
-def test_check_env(env_id, small):
-    env = gym.make(env_id, **(SMALL[env_id] if small else {}))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped)
-    env.close()
-
-
 @pytest.mark.parametrize("kw", [dict(walls="lower"), dict(walls="upper", observe_pressure=True), PERTURBED])
 def test_check_env_options(kw):
     env = gym.make("ChannelDrag-v0", **SMALL["ChannelDrag-v0"], **kw)
@@ -122,99 +84,14 @@ def test_default_spaces_and_config():
 
 
 # ----------------------------------------------------------------------------- determinism
-def rollout(env, seed, actions):
-    obs, info = env.reset(seed=seed)
-    out = [(obs, 0.0, info)]
-    for a in actions:
-        obs, r, term, trunc, info = env.step(a)
-        out.append((obs, r, info))
-        assert not term
-    return out
-
-
-@pytest.mark.parametrize("env_id", IDS)
-def test_seeded_determinism(env_id):
-    env = small_env(env_id, **PERTURBED)
-    acts = random_actions(env.action_space, 4, 0)
-    a = rollout(env, 5, acts)
-    b = rollout(small_env(env_id, **PERTURBED), 5, acts)
-    for (oa, ra, ia), (ob, rb, ib) in zip(a, b):
-        np.testing.assert_array_equal(oa, ob)
-        assert ra == rb
-        assert_infos_equal(ia, ib)
-    c = rollout(env, 6, acts)
-    assert not np.array_equal(a[0][0], c[0][0])
-    assert not np.array_equal(a[-1][0], c[-1][0])
-    if env_id == "ChannelLinear-v0":  # no laminar start (the zero state of the linear plant)
-        return
-    # the laminar start does not depend on the seed
+@pytest.mark.parametrize("env_id", [i for i in IDS if i != "ChannelLinear-v0"])  # linear: no laminar start
+def test_laminar_start_does_not_depend_on_seed(env_id):
+    """(Seeded reproducibility of the perturbed start: test_env_contract.py.)"""
     lam = small_env(env_id)
     np.testing.assert_array_equal(lam.reset(seed=1)[0], lam.reset(seed=2)[0])
 
 
-@pytest.mark.parametrize("env_id", IDS)
-def test_pickle_round_trip(env_id):
-    env = small_env(env_id, **PERTURBED)
-    acts = random_actions(env.action_space, 6, 1)
-    env.reset(seed=3)
-    for a in acts[:3]:
-        env.step(a)
-    clone = pickle.loads(pickle.dumps(env))
-    for a in acts[3:]:
-        o1, r1, t1, u1, i1 = env.step(a)
-        o2, r2, t2, u2, i2 = clone.step(a)
-        np.testing.assert_array_equal(o1, o2)
-        assert (r1, t1, u1) == (r2, t2, u2)
-        assert_infos_equal(i1, i2)
-
-
-# ----------------------------------------------------------------------------- vector == single
-def assert_same(x, y, what):
-    x, y = np.asarray(x), np.asarray(y)
-    assert x.shape == y.shape and x.dtype == y.dtype, what
-    if x.dtype.kind in "fc":
-        np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-12, err_msg=what)
-    else:
-        np.testing.assert_array_equal(x, y, err_msg=what)
-
-
-def assert_same_infos(a, b, what):
-    assert sorted(a) == sorted(b), what
-    for k in a:
-        assert_same(a[k], b[k], f"{what}: info[{k!r}]")
-
-
-@pytest.mark.parametrize(
-    "env_id, scheme", [(i, "sbdf2") for i in IDS] + [("ChannelDrag-v0", "cnab2"), ("ChannelDrag-v0", "ars443")]
-)
-def test_vector_env_equals_sync_vector_env(env_id, scheme):
-    n = 3
-    kw = dict(SMALL[env_id], scheme=scheme, episode_time=3 * 2 * 0.02, **PERTURBED)  # 3 env steps per episode
-    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kw)
-    sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync", **kw)
-    assert isinstance(sync, SyncVectorEnv) and isinstance(vec, VECTOR[env_id])
-    o1, i1 = vec.reset(seed=11)
-    o2, i2 = sync.reset(seed=11)
-    assert_same(o1, o2, "reset obs")
-    assert_same_infos(i1, i2, "reset")
-    acts = random_actions(vec.action_space, 9, 2)
-    resets_seen = 0
-    for k, a in enumerate(acts):
-        if k == 2:  # put member 1 out of phase with the others
-            mask = np.array([False, True, False])
-            o1, i1 = vec.reset(options={"reset_mask": mask.copy()})
-            o2, i2 = sync.reset(options={"reset_mask": mask.copy()})
-            assert_same(o1, o2, "masked reset obs")
-            assert_same_infos(i1, i2, "masked reset")
-        r1 = vec.step(a)
-        r2 = sync.step(a)
-        for name, x, y in zip(("obs", "reward", "terminated", "truncated"), r1[:4], r2[:4]):
-            assert_same(x, y, f"step {k}: {name}")
-        assert_same_infos(r1[4], r2[4], f"step {k}")
-        resets_seen += int(np.sum(r1[3]))
-    assert resets_seen >= 4  # several truncations, hence autoresets, were compared
-
-
+# ----------------------------------------------------------------------------- vector env
 def test_vector_divergence_and_autoreset():
     vec = ChannelDragVectorEnv(num_envs=3, **SMALL["ChannelDrag-v0"], **PERTURBED)
     obs0, _ = vec.reset(seed=0)
@@ -238,39 +115,6 @@ def test_vector_divergence_and_autoreset():
 
 
 # ----------------------------------------------------------------------------- bad input
-@pytest.mark.parametrize(
-    "make_action, match",
-    [
-        (lambda s: np.full(s, np.nan), "NaN"),
-        (lambda s: np.where(np.arange(np.prod(s)).reshape(s) == 0, np.inf, 0.0), "infinite"),
-        (lambda s: np.zeros((s[0], s[1] + 1)), "shape"),
-        (lambda s: np.zeros(s[1:]), "shape"),
-        (lambda s: np.zeros((1,) + s), "shape"),
-        (lambda s: np.full(s, "a"), "real numbers"),
-        (lambda s: np.zeros(s, dtype=complex), "real numbers"),
-    ],
-)
-def test_bad_actions(make_action, match):
-    env = small_env(**PERTURBED)
-    env.reset(seed=0)
-    V = env.plant.V.copy()
-    with pytest.raises(ValueError, match=match):
-        env.step(make_action(env.action_space.shape))
-    np.testing.assert_array_equal(env.plant.V, V)  # nothing was stepped
-    env.step(np.zeros(env.action_space.shape))  # still usable
-
-
-def test_bad_vector_action():
-    vec = ChannelDragVectorEnv(num_envs=2, **SMALL["ChannelDrag-v0"])
-    vec.reset(seed=0)
-    a = np.zeros(vec.action_space.shape)
-    a[1, 0, 3] = np.nan
-    with pytest.raises(ValueError, match="NaN"):
-        vec.step(a)
-    with pytest.raises(ValueError, match="shape"):
-        vec.step(a[0])
-
-
 def test_unknown_kwargs_rejected():
     with pytest.raises(TypeError):
         ChannelDragEnv(reynolds=100.0)
@@ -317,20 +161,6 @@ def test_invalid_arguments(kw, match):
 def test_invalid_arguments_3d(kw, match):
     with pytest.raises(ValueError, match=match):
         ChannelDrag3DEnv(**{**SMALL["ChannelDrag3D-v0"], **kw})
-
-
-def test_reset_needed_and_options():
-    env = small_env(episode_time=2 * 2 * 0.02)
-    a = np.zeros(env.action_space.shape)
-    with pytest.raises(ResetNeeded):
-        env.step(a)
-    env.reset(seed=0)
-    assert not env.step(a)[3]
-    assert env.step(a)[3]  # truncated after 2 steps
-    with pytest.raises(ResetNeeded):
-        env.step(a)
-    with pytest.raises(ValueError, match="options"):
-        env.reset(options={"Re": 100.0})
 
 
 # ----------------------------------------------------------------------------- divergence
@@ -485,19 +315,6 @@ def test_hold_average_drag_is_the_mean_of_the_solver_steps():
     trap = (0.5 * D[0] + sum(D[1:4]) + 0.5 * D[4]) / 4
     assert info["drag"] == pytest.approx(trap, rel=1e-13)
     assert info["drag_end"] == pytest.approx(D[4], rel=1e-13)
-
-
-@pytest.mark.parametrize("env_id", IDS)
-def test_render(env_id):
-    env = small_env(env_id, render_mode="rgb_array")
-    env.reset(seed=0)
-    env.step(env.action_space.sample())
-    frame = env.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
-    vec = VECTOR[env_id](num_envs=2, render_mode="rgb_array", **SMALL[env_id])
-    vec.reset(seed=0)
-    frames = vec.render()
-    assert len(frames) == 2 and frames[0].shape == frame.shape
 
 
 def test_info_keys():

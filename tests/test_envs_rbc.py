@@ -1,91 +1,45 @@
-"""API conformance of the RBC environments (tier 3 of the test tiers, docs/adding-a-plant.md).
+"""The RBC environments' own behaviour (tier 3 of the test tiers, docs/adding-a-plant.md).
 
-check_env on every registered id, seeded determinism, pickling, VectorEnv == N single
-envs (gymnasium's own SyncVectorEnv) through autoresets, bad input, divergence handling,
-the steady-roll start and clipping.  Small grids keep the file fast.
+Defaults, invalid arguments, divergence handling (also in a vector env), the steady-roll
+start, its random phase, the mean of the action and clipping.  The API contract shared
+by every registered id (check_env, seeding, pickling, VectorEnv == N single envs, bad
+actions, ResetNeeded, rendering) is in test_env_contract.py.  Small grids keep the file fast.
 """
 
 from __future__ import annotations
 
-import pickle
-import warnings
 from dataclasses import FrozenInstanceError
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.error import ResetNeeded
-from gymnasium.utils.env_checker import check_env
-from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import flowenvs  # noqa: F401  (registers the ids)
 from flowenvs.envs.rbc import (
     RBCLinearEnv,
-    RBCLinearVectorEnv,
     RBCSuppress3DConfig,
     RBCSuppress3DEnv,
-    RBCSuppress3DVectorEnv,
     RBCSuppressConfig,
     RBCSuppressEnv,
     RBCSuppressVectorEnv,
 )
 from flowenvs.physics.rbc import steady_rolls
-from flowenvs.registration import ENV_TABLE, register_envs
 
-IDS = [e["id"] for e in ENV_TABLE if e["id"].startswith("RBC")]  # channel ids: test_envs_channel.py
-# small grids per id (every registered id needs an entry here)
+# small grids per id (the contract of every registered id: test_env_contract.py)
 SMALL = {
     "RBCSuppress-v0": dict(nx=16, nz=17, n_act=8, n_obs=8),
     "RBCSuppress3D-v0": dict(nx=8, nz=13, n_act=8, n_obs=8),
     "RBCLinear-v0": dict(nx=8, alpha_x=1.0, nz=13, n_act=8, n_obs=8),
 }
 SINGLE = {"RBCSuppress-v0": RBCSuppressEnv, "RBCSuppress3D-v0": RBCSuppress3DEnv, "RBCLinear-v0": RBCLinearEnv}
-VECTOR = {
-    "RBCSuppress-v0": RBCSuppressVectorEnv,
-    "RBCSuppress3D-v0": RBCSuppress3DVectorEnv,
-    "RBCLinear-v0": RBCLinearVectorEnv,
-}
 
 
 def small_env(env_id="RBCSuppress-v0", **kw):
     return SINGLE[env_id](**{**SMALL[env_id], **kw})
 
 
-def random_actions(space, n, seed, scale=1.2):
-    rng = np.random.default_rng(seed)
-    return [rng.uniform(-scale, scale, space.shape).astype(np.float32) for _ in range(n)]
-
-
-# ----------------------------------------------------------------------------- registry
-def test_registry_table():
-    assert [i for i in register_envs() if i.startswith("RBC")] == IDS  # idempotent
-    for env_id in IDS:
-        spec = gym.spec(env_id)
-        assert spec.vector_entry_point is not None
-        assert env_id in SMALL, f"add small test kwargs for {env_id}"
-
-
-@pytest.mark.parametrize("env_id", IDS)
-def test_make_vec_uses_vector_entry_point(env_id):
-    envs = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point", **SMALL[env_id])
-    assert isinstance(envs, VECTOR[env_id])
-    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    assert envs.plant.batch == 2
-    assert envs.observation_space.shape == (2,) + envs.single_observation_space.shape
-    assert envs.action_space.shape == (2,) + envs.single_action_space.shape
-
-
-# ----------------------------------------------------------------------------- check_env
-@pytest.mark.parametrize("small", [True, False], ids=["small", "default"])
-@pytest.mark.parametrize("env_id", IDS)
-def test_check_env(env_id, small):
-    env = gym.make(env_id, **(SMALL[env_id] if small else {}))
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped)
-    env.close()
-
-
+# ----------------------------------------------------------------------------- defaults
 def test_default_spaces_and_config():
     env = gym.make("RBCSuppress-v0").unwrapped
     assert env.action_space.shape == (32,) and env.action_space.dtype == np.float32
@@ -98,93 +52,7 @@ def test_default_spaces_and_config():
     assert RBCSuppress3DConfig(nx=64, ny=64).n_act == 32
 
 
-# ----------------------------------------------------------------------------- determinism
-def rollout(env, seed, actions):
-    obs, info = env.reset(seed=seed)
-    out = [(obs, 0.0, info)]
-    for a in actions:
-        obs, r, term, trunc, info = env.step(a)
-        out.append((obs, r, info))
-        assert not term
-    return out
-
-
-@pytest.mark.parametrize("env_id", IDS)
-def test_seeded_determinism(env_id):
-    env = small_env(env_id)
-    acts = random_actions(env.action_space, 4, 0)
-    a = rollout(env, 5, acts)
-    b = rollout(small_env(env_id), 5, acts)
-    for (oa, ra, ia), (ob, rb, ib) in zip(a, b):
-        np.testing.assert_array_equal(oa, ob)
-        assert ra == rb and ia == ib
-    c = rollout(env, 6, acts)
-    assert not np.array_equal(a[0][0], c[0][0])
-    assert not np.array_equal(a[-1][0], c[-1][0])
-
-
-@pytest.mark.parametrize("env_id", IDS)
-def test_pickle_round_trip(env_id):
-    env = small_env(env_id)
-    acts = random_actions(env.action_space, 6, 1)
-    env.reset(seed=3)
-    for a in acts[:3]:
-        env.step(a)
-    clone = pickle.loads(pickle.dumps(env))
-    for a in acts[3:]:
-        o1, r1, t1, u1, i1 = env.step(a)
-        o2, r2, t2, u2, i2 = clone.step(a)
-        np.testing.assert_array_equal(o1, o2)
-        assert (r1, t1, u1, i1) == (r2, t2, u2, i2)
-
-
-# ----------------------------------------------------------------------------- vector == single
-def assert_same(x, y, what):
-    x, y = np.asarray(x), np.asarray(y)
-    assert x.shape == y.shape and x.dtype == y.dtype, what
-    if x.dtype.kind in "fc":
-        np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-12, err_msg=what)
-    else:
-        np.testing.assert_array_equal(x, y, err_msg=what)
-
-
-def assert_same_infos(a, b, what):
-    assert sorted(a) == sorted(b), what
-    for k in a:
-        assert_same(a[k], b[k], f"{what}: info[{k!r}]")
-
-
-@pytest.mark.parametrize(
-    "env_id, scheme", [(i, "sbdf2") for i in IDS] + [("RBCSuppress-v0", "cnab2"), ("RBCSuppress-v0", "ars443")]
-)
-def test_vector_env_equals_sync_vector_env(env_id, scheme):
-    n = 3
-    kw = dict(SMALL[env_id], scheme=scheme, episode_time=3 * 5 * 4e-4)  # 3 env steps per episode
-    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kw)
-    sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync", **kw)
-    assert isinstance(sync, SyncVectorEnv) and isinstance(vec, VECTOR[env_id])
-    o1, i1 = vec.reset(seed=11)
-    o2, i2 = sync.reset(seed=11)
-    assert_same(o1, o2, "reset obs")
-    assert_same_infos(i1, i2, "reset")
-    acts = random_actions(vec.action_space, 9, 2)
-    resets_seen = 0
-    for k, a in enumerate(acts):
-        if k == 2:  # put member 1 out of phase with the others
-            mask = np.array([False, True, False])
-            o1, i1 = vec.reset(options={"reset_mask": mask.copy()})
-            o2, i2 = sync.reset(options={"reset_mask": mask.copy()})
-            assert_same(o1, o2, "masked reset obs")
-            assert_same_infos(i1, i2, "masked reset")
-        r1 = vec.step(a)
-        r2 = sync.step(a)
-        for name, x, y in zip(("obs", "reward", "terminated", "truncated"), r1[:4], r2[:4]):
-            assert_same(x, y, f"step {k}: {name}")
-        assert_same_infos(r1[4], r2[4], f"step {k}")
-        resets_seen += int(np.sum(r1[3]))
-    assert resets_seen >= 4  # several truncations, hence autoresets, were compared
-
-
+# ----------------------------------------------------------------------------- vector env
 def test_vector_divergence_and_autoreset():
     vec = RBCSuppressVectorEnv(num_envs=3, **SMALL["RBCSuppress-v0"])
     obs0, _ = vec.reset(seed=0)
@@ -210,38 +78,6 @@ def test_vector_divergence_and_autoreset():
 
 
 # ----------------------------------------------------------------------------- bad input
-@pytest.mark.parametrize(
-    "make_action, match",
-    [
-        (lambda s: np.full(s, np.nan), "NaN"),
-        (lambda s: np.where(np.arange(np.prod(s)).reshape(s) == 0, np.inf, 0.0), "infinite"),
-        (lambda s: np.zeros((s[0] + 1,)), "shape"),
-        (lambda s: np.zeros((1,) + s), "shape"),
-        (lambda s: np.array(["a"] * s[0]), "real numbers"),
-        (lambda s: np.zeros(s, dtype=complex), "real numbers"),
-    ],
-)
-def test_bad_actions(make_action, match):
-    env = small_env()
-    env.reset(seed=0)
-    X = env.plant.X.copy()
-    with pytest.raises(ValueError, match=match):
-        env.step(make_action(env.action_space.shape))
-    np.testing.assert_array_equal(env.plant.X, X)  # nothing was stepped
-    env.step(np.zeros(env.action_space.shape))  # still usable
-
-
-def test_bad_vector_action():
-    vec = RBCSuppressVectorEnv(num_envs=2, **SMALL["RBCSuppress-v0"])
-    vec.reset(seed=0)
-    a = np.zeros(vec.action_space.shape)
-    a[1, 3] = np.nan
-    with pytest.raises(ValueError, match="NaN"):
-        vec.step(a)
-    with pytest.raises(ValueError, match="shape"):
-        vec.step(a[0])
-
-
 def test_unknown_kwargs_rejected():
     with pytest.raises(TypeError):
         RBCSuppressEnv(reynolds=100.0)
@@ -276,20 +112,6 @@ def test_unknown_kwargs_rejected():
 def test_invalid_arguments(kw, match):
     with pytest.raises(ValueError, match=match):
         RBCSuppressEnv(**kw)
-
-
-def test_reset_needed_and_options():
-    env = small_env(episode_time=2 * 5 * 4e-4)
-    a = np.zeros(env.action_space.shape)
-    with pytest.raises(ResetNeeded):
-        env.step(a)
-    env.reset(seed=0)
-    assert not env.step(a)[3]
-    assert env.step(a)[3]  # truncated after 2 steps
-    with pytest.raises(ResetNeeded):
-        env.step(a)
-    with pytest.raises(ValueError, match="options"):
-        env.reset(options={"Ra": 2e4})
 
 
 # ----------------------------------------------------------------------------- divergence
@@ -376,19 +198,6 @@ def test_mean_of_action():
     assert abs(env0.plant.wall[0, 0]) < 1e-12 and info0["control_norm"] < 1e-12
     assert info["nu_lower"] > info0["nu_lower"]  # a warmer lower wall raises its heat flux
     assert env0.observation_space.high.max() == 2.0 * (1.0 + 2.0 * 1.5)
-
-
-@pytest.mark.parametrize("env_id", IDS)
-def test_render(env_id):
-    env = small_env(env_id, render_mode="rgb_array")
-    env.reset(seed=0)
-    env.step(env.action_space.sample())
-    frame = env.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
-    vec = VECTOR[env_id](num_envs=2, render_mode="rgb_array", **SMALL[env_id])
-    vec.reset(seed=0)
-    frames = vec.render()
-    assert len(frames) == 2 and frames[0].shape == frame.shape
 
 
 def test_config_is_frozen_dataclass():

@@ -259,6 +259,30 @@ def test_lqg_suppresses_rolls_3d():
     assert _suppressed_by(t, dnu) <= 0.5
 
 
+class _Zero:
+    def __init__(self, env):
+        self.shape = env.action_space.shape
+
+    def predict(self, obs, episode_start=None):
+        return np.zeros(self.shape, np.float32), None
+
+
+def test_lqg_suppresses_rolls_3d_coarse():
+    """Default-run version of test_lqg_suppresses_rolls_3d: RBCSuppress3D-v0 on a 16 x 16
+    x 17 grid, 0.35 diffusion times, seed 0 (a random roll phase and orientation).  The
+    uncontrolled rolls are steady (Nu - 1 = 1.39 throughout); the LQG brings |Nu - 1|
+    below 1e-3 from t = 0.234 on and to 9.4e-6 at t = 0.35 (seeds 0-3: from t = 0.228 to
+    0.234, 7.8e-6 to 9.5e-6).  About 4 s."""
+    env = gym.make("RBCSuppress3D-v0", nx=16, nz=17, episode_time=0.35)
+    t, dnu, info = _episode(env, LQGController.from_env(env), seed=0)
+    t0, dnu0, info0 = _episode(env, _Zero(env), seed=0)
+    env.close()
+    assert not info["diverged"] and not info0["diverged"] and t[-1] == pytest.approx(0.35)
+    assert dnu[0] > 1.0 and np.abs(dnu0).min() > 1.0  # without control: no suppression
+    assert _suppressed_by(t, dnu) <= 0.26
+    assert abs(dnu[-1]) < 5e-5
+
+
 @pytest.mark.expensive
 def test_plain_lqg_without_decay_rate_2d(env2d):
     """The textbook design (decay_rate = 0) suppresses too, but only just: |Nu - 1| < 1e-3

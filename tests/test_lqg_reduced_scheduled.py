@@ -242,6 +242,24 @@ def test_reduced_order_lqg_in_dns():
     assert out[2, "balanced"] > 1e-2 and out[8, "modal"] > 1e-2
 
 
+def test_reduced_order_lqg_in_dns_coarse():
+    """Default-run version of test_reduced_order_lqg_in_dns: RBCSuppress-v0 on nx = 32
+    (the 32 actuators and sensors of the default, nz = 33 kept: the modal truncation's
+    count depends on nz) for 0.4 diffusion times, seed 0.  Found (|Nu - 1| at t = 0.4):
+    balanced order 8 1.2e-5 (the full order: the same), balanced order 2 4.6e-2, modal 8
+    0.60, modal 24 3.1e-6; seeds 0-3 within 9e-6..3.2e-5, 4.6e-2..5.6e-2, 0.55..0.71 and
+    2.9e-6..3.7e-6.  About 3 s."""
+    env = gym.make("RBCSuppress-v0", nx=32, episode_time=0.4)
+    out = {}
+    for order, method in [(8, "balanced"), (2, "balanced"), (8, "modal"), (24, "modal")]:
+        t, dnu, info = _episode(env, LQGController.from_env(env, order=order, reduction=method))
+        assert not info["diverged"] and t[-1] == pytest.approx(0.4)
+        out[order, method] = abs(dnu[-1])
+    env.close()
+    assert out[8, "balanced"] < 1e-4 and out[24, "modal"] < 1e-4
+    assert out[2, "balanced"] > 1e-2 and out[8, "modal"] > 0.1
+
+
 def test_chebyshev_reduced_lqg_in_dns():
     """Appendix B: a compensator designed on a coarse wall-normal grid (``model_nz``
     Chebyshev modes, the DNS's own discretisation otherwise) runs against the full DNS
@@ -282,6 +300,25 @@ def test_gain_scheduling_ra_step_in_dns():
     t, dnu, info = _episode(env, lo)
     assert info["diverged"] or abs(dnu[-1]) > 0.1
     env.close()
+
+
+def test_gain_scheduling_ra_step_in_dns_coarse():
+    """Default-run version of test_gain_scheduling_ra_step_in_dns: RBCSuppress-v0 on a 32
+    x 17 grid, Ra 1e4 -> 2e4 at t = 0.3 (the rolls suppressed to |Nu - 1| = 8e-4 by
+    then), 0.5 diffusion times, seed 0.  The step's transient conductive profile lifts
+    |Nu - 1| to 0.4 at t = 0.33 for both; found at t = 0.5: scheduled 3.7e-4 (falling by
+    a factor 2.7 every 0.025), the unswitched Ra = 1e4 gains 2.04 (the rolls at Ra = 2e4
+    regrown; seeds 0-3: 3.7e-4 and 2.0 to 2.6).  About 2 s."""
+    env = gym.make("RBCSuppress-v0", nx=32, nz=17, episode_time=0.5, ra_schedule=((0.3, 2e4),))
+    lo = LQGController.from_env(env, Ra_design=1e4)
+    hi = LQGController.from_env(env, Ra_design=2e4)
+    t, dnu, info = _episode(env, ScheduledLQG([lo, hi], Ra=1e4), tell=True)
+    assert not info["diverged"] and info["Ra"] == 2e4 and t[-1] == pytest.approx(0.5)
+    assert np.abs(dnu[(t > 0.25) & (t < 0.3)]).max() < 1e-2  # suppressed before the step
+    assert abs(dnu[-1]) < 1e-3
+    t, dnu, info = _episode(env, lo)
+    env.close()
+    assert info["diverged"] or abs(dnu[-1]) > 1.0
 
 
 @pytest.mark.parametrize("weights, survives", [(dict(beta=1e3, decay_rate=20.0), True), (dict(beta=10.0, decay_rate=0.0), False)])
