@@ -42,6 +42,12 @@ def _lqg_reduced(env, opts):
     return LQGController.from_env(env, order=getattr(opts, "lqg_order", 8), reduction="balanced")
 
 
+def _channel_lqg(env, opts):
+    from .controllers.channel_lqg import ChannelLQG
+
+    return ChannelLQG.from_env(env)
+
+
 def _travelling_wave(env, opts):
     from .controllers.travelling_wave import TravellingWave
 
@@ -54,10 +60,11 @@ AGENTS = {
     "lqg": _lqg,
     "lqg_reduced": _lqg_reduced,
     "travelling_wave": _travelling_wave,
+    "channel_lqg": _channel_lqg,
 }
 """Agent name -> factory ``(env, options) -> agent``."""
 
-CHANNEL_ONLY = ("travelling_wave", "opposition")
+CHANNEL_ONLY = ("travelling_wave", "opposition", "channel_lqg")
 """Agents that apply to channel envs only."""
 
 
