@@ -11,7 +11,7 @@
 # action clip.  Why this works: on the exact linear twin such a law with
 # K ~ (10, 30, 12) stabilises every wavenumber k = 1..7 at Ra = 1e4 (closed-loop spectral
 # radius about 0.9), and in the DNS it brings the rolls to conduction (return -46, LQG -65).
-# The search space is then 3 gains, which PPO finds in about 1e5 env steps.
+# The search space is then 3 gains and a bias.
 #
 # What did not work (seed 0, 8 members, held-out deterministic return; zero control -479,
 # LQG -65; docs/learners.md has the table): the whole-period window (33 points) x 2 frames
@@ -19,23 +19,26 @@
 # -258 at 6e6 with local_weight 0; history 3 and gamma 0.95: about -330; window 1, history 2
 # with a [64, 64] MLP: training returns -195 to -257 at 3e6-5e6 steps, not converged.
 #
-# Budget: 4e6 SB3 steps = 1.25e5 env steps (8 members x 32 agents per plant step), about
-# 8 minutes on 2 busy cores.  Discount 0.98: a horizon of 50 env steps = 0.1 diffusion
-# times, about 7 e-folding times of the fastest mode.  Exploration std exp(-1) = 0.37
+# Budget: 1e7 SB3 steps = 3.1e5 env steps (8 members x 32 agents per plant step), about
+# 12 minutes on 2 cores shared by three such runs.  Discount 0.99: a horizon of 100 env
+# steps = 0.2 diffusion times (the fastest mode e-folds in 0.014).  With 0.98 and 4e6 steps
+# the learned law (K = (5.0, 15.7, 3.5)) already cost less than the LQG (0.91-0.97 of it)
+# but left a weak convection, Nu - 1 = 0.08-0.11 at the end; the longer horizon and budget
+# give K of about (7-9, 22-27, 5-10) and conduction.  Exploration std exp(-1) = 0.37
 # (theta_c std 0.55).
 env_kwargs: {}
 num_envs: 8
 vecnormalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, clip_reward: 10.0}
 
 ppo:
-  timesteps: 4000000
+  timesteps: 10000000
   multiagent: {window: 1, history: 1, local_weight: 0.0}
   policy: MlpPolicy
   n_steps: 100
   batch_size: 3200
   n_epochs: 5
   learning_rate: 1.0e-3
-  gamma: 0.98
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0

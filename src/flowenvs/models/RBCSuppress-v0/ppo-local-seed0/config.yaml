@@ -35,7 +35,7 @@ hyperparams:
   batch_size: 3200
   n_epochs: 5
   learning_rate: 0.001
-  gamma: 0.98
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
@@ -47,7 +47,7 @@ hyperparams:
       - 64
       - 64
 vecnormalize:
-  gamma: 0.98
+  gamma: 0.99
   norm_obs: true
   norm_reward: true
   clip_obs: 10.0
@@ -60,25 +60,25 @@ seed: 0
 train_env_seeds_from: 1000000
 num_envs: 8
 workers: 1
-timesteps: 4000000
-env_steps: 125000
-config_file: /work/main/baselines/configs/RBCSuppress-v0.yaml
-wall_s: 325.87
+timesteps: 10000000
+env_steps: 312500
+config_file: baselines/configs/RBCSuppress-v0.yaml
+wall_s: 711.18
 evaluation:
   episodes: 4
   seeds_from: 10000
-  mean_return: -62.37573549989611
-  std_return: 0.26216202687513407
+  mean_return: -59.75150810685089
+  std_return: 1.9542595224377335
   zero_control_mean_return: -479.42190301418304
 package_version: 0.2.0
 provenance:
   flowenvs_version: 0.2.0
-  git_commit: fe1e359249dd9bbee09e9e785376f4356fc3f29c
+  git_commit: d5fa96a0867dc5deed08b71da3c2cefd5b3572f0
   python: 3.11.7
   platform: Linux-6.18.44-fc-v2633-x86_64-with-glibc2.36
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: baselines/train.py RBCSuppress-v0 --seed 0 --out results/RBCSuppress-v0/ppo-local-seed0
-  --eval-episodes 4
+command: baselines/train.py RBCSuppress-v0 --seed
+  0 --out results/RBCSuppress-v0-long/ppo-local-seed0 --eval-episodes 4

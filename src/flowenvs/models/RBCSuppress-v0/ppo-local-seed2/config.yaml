@@ -35,7 +35,7 @@ hyperparams:
   batch_size: 3200
   n_epochs: 5
   learning_rate: 0.001
-  gamma: 0.98
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
@@ -47,7 +47,7 @@ hyperparams:
       - 64
       - 64
 vecnormalize:
-  gamma: 0.98
+  gamma: 0.99
   norm_obs: true
   norm_reward: true
   clip_obs: 10.0
@@ -60,25 +60,25 @@ seed: 2
 train_env_seeds_from: 1002000
 num_envs: 8
 workers: 1
-timesteps: 4000000
-env_steps: 125000
-config_file: /work/main/baselines/configs/RBCSuppress-v0.yaml
-wall_s: 241.74
+timesteps: 10000000
+env_steps: 312500
+config_file: baselines/configs/RBCSuppress-v0.yaml
+wall_s: 710.59
 evaluation:
   episodes: 4
   seeds_from: 10002
-  mean_return: -61.78597071021795
-  std_return: 0.22079869695461585
+  mean_return: -54.04020952852156
+  std_return: 0.821301219753085
   zero_control_mean_return: -479.4219020605087
 package_version: 0.2.0
 provenance:
   flowenvs_version: 0.2.0
-  git_commit: fe1e359249dd9bbee09e9e785376f4356fc3f29c
+  git_commit: d5fa96a0867dc5deed08b71da3c2cefd5b3572f0
   python: 3.11.7
   platform: Linux-6.18.44-fc-v2633-x86_64-with-glibc2.36
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: baselines/train.py RBCSuppress-v0 --seed 2 --out results/RBCSuppress-v0/ppo-local-seed2
-  --eval-episodes 4
+command: baselines/train.py RBCSuppress-v0 --seed
+  2 --out results/RBCSuppress-v0-long/ppo-local-seed2 --eval-episodes 4
