@@ -9,7 +9,7 @@
 # exploration made), and the reward is the net power saving, 0 without control; the
 # travelling wave (an open-loop forcing) loses net power at these settings.  A learner
 # that learns to stay quiet scores about 0.  Episodes are 1000 env steps (100 h/U_c).
-# Found (seed 0, 2e6 SB3 steps = 7.8e3 env steps, 313 s): the training returns rose from
+# Found (seed 0, 2e6 SB3 steps = 3.1e4 env steps, 313 s): the training returns rose from
 # about -780 (the exploration noise costs actuation power) to -440, and the deterministic
 # policy returns 1.6e-13 on held-out starts, the same as zero control: it learnt to do
 # nothing, which at these settings beats the travelling wave (-263).
