@@ -152,7 +152,7 @@ def test_process_vec_env_equals_one_process():
         multi.seed(7)
         one, two = make(), make()
         one.seed(7)
-        two.seed(1007)  # worker w gets seed + 1000 w
+        two.seed(100_007)  # worker w gets seed + 100000 w
         o = multi.reset()
         np.testing.assert_array_equal(o, np.concatenate([one.reset(), two.reset()]))
         a = np.random.default_rng(0).uniform(-1, 1, (4, 8)).astype(np.float32)

@@ -294,10 +294,12 @@ class ProcessVecEnv(VecEnv):
 
     ``make_fns``: callables ``() -> VecEnv``, one per worker (pickled with cloudpickle);
     rows are worker 0's, then worker 1's, ...  ``seed(s)``: worker ``w`` gets
-    ``s + w * 1000`` (its members ``+ i`` on top), so that workers never share a start.
+    ``s + w * seed_stride`` (its members ``+ i`` on top), so that workers never share a
+    start (nor, with the default stride, do the training seeds of ``baselines/train.py``,
+    1000 apart).
     """
 
-    def __init__(self, make_fns, start_method: str = "forkserver"):
+    def __init__(self, make_fns, start_method: str = "forkserver", seed_stride: int = 100_000):
         import multiprocessing as mp
 
         from stable_baselines3.common.vec_env.base_vec_env import CloudpickleWrapper
@@ -323,13 +325,14 @@ class ProcessVecEnv(VecEnv):
         self._bounds = np.cumsum([0] + sizes)
         super().__init__(int(sum(sizes)), obs_space, act_space)
         self._closed = False
+        self.seed_stride = int(seed_stride)
 
     def seed(self, seed=None):
         if seed is None:
             return [None] * self.num_envs
         out = []
         for w, r in enumerate(self.remotes):
-            r.send(("seed", int(seed) + 1000 * w))
+            r.send(("seed", int(seed) + self.seed_stride * w))
             out += list(r.recv())
         return out
 
