@@ -33,13 +33,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from flowenvs.controllers.lqg import _cached_design  # noqa: E402
+from flowenvs.controllers.lqg import cached_design  # noqa: E402
 
 HEIGHTS = (0.2, 0.5, 0.8)
 
 
 def compensator(k, Ra=1e4, decay_rate=20.0):
-    d = _cached_design(Ra, 7.0, float(k), 33, 4e-4, "sbdf2", 5, HEIGHTS, 0.1, 1e3, "theta", 1e-6, decay_rate)
+    d = cached_design(Ra, 7.0, float(k), 33, 4e-4, "sbdf2", 5, HEIGHTS, 0.1, 1e3, "theta", 1e-6, decay_rate)
     m = d.model
     E = np.eye(m.A.shape[0]) - d.L @ m.C
     ABK = m.A - m.B @ d.K

@@ -99,7 +99,7 @@ from ..core.imex import apply_blocks
 from ..linear.rbc import _MIN_NZ_MODEL, DiscreteModel, discrete_model
 from .base import Controller
 
-__all__ = ["LQGController", "ScheduledLQG", "ModeDesign", "design_mode", "dlqr_gain", "kalman_gain", "reduce_model", "closed_loop_matrix"]
+__all__ = ["LQGController", "ScheduledLQG", "ModeDesign", "design_mode", "cached_design", "dlqr_gain", "kalman_gain", "reduce_model", "closed_loop_matrix"]
 
 
 # ----------------------------------------------------------------------------- gains
@@ -492,7 +492,7 @@ class LQGController(Controller):
         for mi in self.modes:
             key = round(float(k2[mi]), 9)
             if key not in self.designs:
-                self.designs[key] = _cached_design(
+                self.designs[key] = cached_design(
                     self.Ra_design, self.Pr_design, float(np.sqrt(k2[mi])), self.model_nz, p.dt, p.scheme,
                     self.control_interval, tuple(p.sensor_heights), float(gamma), float(beta), weight,
                     float(reg), float(decay_rate), self.order, reduction,
@@ -700,7 +700,7 @@ class ScheduledLQG(Controller):
 _DESIGNS: dict = {}
 
 
-def _cached_design(
+def cached_design(
     Ra, Pr, k, nz, dt, scheme, N, heights, gamma, beta, weight, reg, decay_rate, order=None, reduction="modal"
 ) -> ModeDesign:
     """:func:`design_mode` of :func:`discrete_model` (reduced to ``order`` states by

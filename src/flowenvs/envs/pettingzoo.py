@@ -58,8 +58,6 @@ class FlowParallelEnv(ParallelEnv):
 
     def __init__(self, env_id: str, window=None, history: int = 1, local_weight: float = 0.5,
                  obs_scale: float = 1.0, render_mode=None, **kwargs):
-        import flowenvs  # noqa: F401  (registers the ids)
-
         self.env = gym.make(env_id, render_mode=render_mode, **kwargs).unwrapped
         self.render_mode = render_mode
         self.view = LocalView(self.env.config, window=window, history=history, local_weight=local_weight,

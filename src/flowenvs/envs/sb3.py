@@ -390,8 +390,6 @@ def make_sb3_vec_env(env_id: str, num_envs: int = 1, seed: int | None = None, **
     first reset."""
     import gymnasium as gym
 
-    import flowenvs  # noqa: F401  (registers the ids)
-
     spec = gym.spec(env_id)
     if spec.vector_entry_point is not None:
         venv: VecEnv = SB3VecEnv(
