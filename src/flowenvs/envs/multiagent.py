@@ -113,8 +113,8 @@ class LocalView:
         The env's config (``env.config``): observation and action shapes and the layout.
     window : int, optional
         Points of the sensor window per horizontal direction, centred on the agent (odd,
-        at most ``n_obs + 1``; an even ``n_obs`` window sees the whole period, the point
-        opposite the agent once).  Default: the whole period (``n_obs + 1``).
+        at most ``n_obs + 1``; ``n_obs + 1`` sees the whole period, with the point opposite
+        the agent at both ends).  Default: the whole period (``n_obs + 1``).
     history : int
         Number of past readings each agent sees (1: the current one only), newest first.
     local_weight : float
