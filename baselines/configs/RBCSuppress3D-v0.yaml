@@ -7,7 +7,9 @@
 # rows per plant step; 1.2e7 SB3 steps = 4.7e4 env steps.  Rollouts of 25 steps (25600
 # samples, as the 2D config's 100 x 256) give enough PPO updates: with 100-step rollouts
 # (102400 samples, 78 updates in 8e6 steps) the learner ended at -459, worse than zero
-# control (-418).  The static law with K = (10, 30, 12) returns -36 here (LQG -46).  The plant: about 110 env steps/s
+# control (-418).  The static law with K = (10, 30, 12) returns -36 here (LQG -46); this
+# config's learner (seed 0) returns -204.5 on held-out starts (gains (2.4, 11.8, 1.2)).
+# Discount 0.99 with 2.4e7 steps did worse: -283 (seed 0), -244 (seed 1).  The plant: about 110 env steps/s
 # for a vector env of 4 members at the defaults (nx = ny = 16, nz = 25).
 # SAC and TD3: untuned single-agent starting points (the (3, 16, 16) observation and
 # (16, 16) action flattened by the MlpPolicy: 768 inputs, 256 outputs).
