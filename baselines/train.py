@@ -293,11 +293,12 @@ def train(
     out.mkdir(parents=True, exist_ok=True)
 
     ma = cfg["multiagent"]
+    env_cfg = _env_config(env_id, kwargs)
     n_agents = 1
     if ma:
         from flowenvs.envs.multiagent import LocalView
 
-        n_agents = LocalView(_env_config(env_id, kwargs), **ma).n_agents
+        n_agents = LocalView(env_cfg, **ma).n_agents
     make = functools.partial(_make_vec, env_id, n_envs, kwargs, ma)
     if workers > 1:
         from flowenvs.envs.sb3 import ProcessVecEnv
@@ -305,7 +306,7 @@ def train(
         venv = ProcessVecEnv([make] * int(workers))
     else:
         venv = make()
-    env_config = _env_config(env_id, kwargs).as_dict()
+    env_config = env_cfg.as_dict()
     venv = VecMonitor(venv)
     hp = build_hyperparams(cfg["hyperparams"], venv.action_space)
     policy = hp.pop("policy", "MlpPolicy")

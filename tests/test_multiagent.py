@@ -230,3 +230,13 @@ def test_shared_local_policy_learns_to_suppress_convection(tmp_path):
                       progress=False, eval_episodes=2)
     ev = rec["evaluation"]
     assert ev["mean_return"] > LEARN_FRACTION * ev["zero_control_mean_return"], ev
+
+
+@pytest.mark.parametrize("env_id, kw", [("RBCSuppress-v0", dict(nx=32, nz=17)), ("RBCSuppress3D-v0", dict(nx=8, nz=13)),
+                                        ("ChannelDrag-v0", {})])
+def test_centres_are_the_middle_of_the_windows(env_id, kw):
+    cfg = _cfg(env_id, **kw)
+    view = LocalView(cfg, window=3)
+    obs = np.random.default_rng(0).standard_normal((2,) + cfg.observation_shape).astype(np.float32)
+    mid = view.windows(obs)[(Ellipsis,) + (1,) * len(view.spatial)]
+    np.testing.assert_array_equal(view.centres(obs), mid)

@@ -184,9 +184,12 @@ class LocalView:
 
     def centres(self, obs: np.ndarray) -> np.ndarray:
         """The signed readings at each agent's own point, ``(B, n_agents, rows)``."""
-        w = self.windows(obs)
-        c = (self.window // 2,) * len(self.spatial)
-        return w[(Ellipsis,) + c]
+        obs = np.asarray(obs, dtype=np.float32)
+        out = []
+        for _, rows, osign, _ in self.layout.groups:  # no window needed: the own column only
+            x = obs[:, list(rows)] * np.asarray(osign, dtype=np.float32).reshape((1, -1) + (1,) * len(self.spatial))
+            out.append(np.moveaxis(x.reshape(x.shape[:2] + (self.points,)), 1, 2))
+        return np.concatenate(out, axis=1)
 
     def reset_history(self, obs: np.ndarray, members=None) -> None:
         """Start the history of ``members`` (all if None) with ``obs`` repeated."""
