@@ -345,7 +345,8 @@ def test_wall_projection_and_walls_parameter():
     assert np.allclose(back, w[0, 0])
     plant.step(hat, nsteps=3)
     vw = plant.wall_velocity()
-    assert np.allclose(vw[0, 0], w[0, 0]) and np.all(vw[0, 1] == 0.0)
+    # the implicit solve (even/odd parts) imposes the wall values to round-off (1e-15 here)
+    assert np.allclose(vw[0, 0], w[0, 0], rtol=0, atol=1e-14) and np.abs(vw[0, 1]).max() < 1e-14
 
 
 def test_random_perturbation_is_admissible():

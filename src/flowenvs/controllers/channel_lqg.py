@@ -168,7 +168,7 @@ def _one_step(sys_v, mode, sch, dt, lo, up):
     Gin[up, 1] = 1.0
     assert con[lo] and con[up]
     if sch.kind == "multistep":
-        inv = sys_v.inverse(sch.a[0], dt * sch.b[0])[mode]
+        inv = sys_v.inverse(sch.a[0], dt * sch.b[0], modes=[mode])[0]
         Ts = [inv @ (mask * (-sch.a[j] * M + dt * sch.b[j] * L)) for j in range(1, sch.steps + 1)]
         return Ts, inv @ Gin
     Ys = [(np.eye(n, dtype=complex), np.zeros((n, 2), dtype=complex))]
@@ -179,7 +179,7 @@ def _one_step(sys_v, mode, sch, dt, lo, up):
             if sch.A[i][j]:
                 rx = rx + dt * sch.A[i][j] * (L @ Ys[j][0])
                 rg = rg + dt * sch.A[i][j] * (L @ Ys[j][1])
-        inv = sys_v.inverse(1.0, dt * sch.A[i][i])[mode]
+        inv = sys_v.inverse(1.0, dt * sch.A[i][i], modes=[mode])[0]
         Ys.append((inv @ (mask * rx), inv @ (mask * rg + Gin)))
     return [Ys[-1][0]], Ys[-1][1]
 

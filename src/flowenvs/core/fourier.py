@@ -158,6 +158,62 @@ class FourierGrid:
         np.fft.rfft(f, axis=-1, norm="forward", out=work)
         return work[..., : self.nkx]
 
+    # 2-direction transforms between caller-owned buffers (the 3D channel's hot path)
+    def buffers2(self, lead: tuple, nz: int) -> dict:
+        """Zeroed work buffers for :meth:`to_physical2_into` / :meth:`to_spectral2_into`
+        (2-direction grid, layout ``(*lead, ny, nkx, nz)`` with the last axis not
+        transformed): ``"spec"`` ``(*lead, npad_y, nkx, nz)`` (the y-padded spectrum),
+        ``"half"`` ``(*lead, npad_y, npad_x//2 + 1, nz)`` and ``"phys"`` real
+        ``(*lead, npad_y, npad_x, nz)``.  The padding slots stay zero between calls."""
+        if self.ndim != 2:
+            raise ValueError("buffers2 is for two periodic directions")
+        npy, npx = self.npad
+        lead = tuple(lead)
+        return {
+            "spec": np.zeros(lead + (npy, self.nkx, nz), dtype=complex),
+            "half": np.zeros(lead + (npy, npx // 2 + 1, nz), dtype=complex),
+            "phys": np.zeros(lead + (npy, npx, nz)),
+        }
+
+    def fill_padded(self, buf: dict, a: np.ndarray, index=...) -> None:
+        """Write spectral ``a`` ``(..., ny, nkx, nz)`` into ``buf["spec"][index]`` (y-padding
+        slots untouched, so they stay zero; the Nyquist row of ``a`` is dropped)."""
+        h = self.n[0] // 2
+        spec = buf["spec"][index]
+        spec[..., :h, :, :] = a[..., :h, :, :]
+        spec[..., spec.shape[-3] - h + 1:, :, :] = a[..., self.n[0] - h + 1:, :, :]
+
+    def to_physical2_into(self, buf: dict) -> np.ndarray:
+        """Padded physical values of ``buf["spec"]`` into ``buf["phys"]`` (returned)."""
+        half, phys = buf["half"], buf["phys"]
+        wk = _workers(phys)
+        if wk > 1:  # threaded scipy transforms (they allocate their results)
+            half[..., : self.nkx, :] = scipy.fft.ifft(buf["spec"], axis=-3, norm="forward", workers=wk)
+            phys[...] = scipy.fft.irfft(half, n=self.npad[-1], axis=-2, norm="forward", workers=wk)
+            return phys
+        np.fft.ifft(buf["spec"], axis=-3, norm="forward", out=half[..., : self.nkx, :])
+        return np.fft.irfft(half, n=self.npad[-1], axis=-2, norm="forward", out=phys)
+
+    def to_spectral2_into(self, buf: dict, f: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Spectral ``out`` ``(..., ny, nkx, nz)`` of padded physical ``f`` (``buf`` from
+        :meth:`buffers2` with the same leading shape as ``f``); the Nyquist row is zero.
+        This overwrites the padding slots of ``buf["spec"]``: keep separate buffers for the
+        two directions."""
+        half, spec = buf["half"], buf["spec"]
+        wk = _workers(f)
+        if wk > 1:
+            spec[...] = scipy.fft.fft(scipy.fft.rfft(f, axis=-2, norm="forward", workers=wk)[..., : self.nkx, :],
+                                      axis=-3, norm="forward", workers=wk)
+        else:
+            np.fft.rfft(f, axis=-2, norm="forward", out=half)
+            np.fft.fft(half[..., : self.nkx, :], axis=-3, norm="forward", out=spec)
+        ny, npy = self.n[0], self.npad[0]
+        h = ny // 2
+        out[..., :h, :, :] = spec[..., :h, :, :]
+        out[..., ny // 2, :, :] = 0.0
+        out[..., ny - h + 1:, :, :] = spec[..., npy - h + 1:, :, :]
+        return out
+
     def to_physical(self, a: np.ndarray, padded: bool = True, size=None, zfirst: bool = False) -> np.ndarray:
         """Spectral ``(..., *mode_shape, nz)`` to physical ``(..., *grid, nz)``.
 

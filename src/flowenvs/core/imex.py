@@ -149,6 +149,8 @@ def apply_blocks(A, x: np.ndarray) -> np.ndarray:
     ``A x = Re A [x] + i Im A [x]`` (a real ``A`` costs half the flops of a complex
     product; a complex one avoids numpy's slow complex batched matmul).
     """
+    if callable(A):  # a structured solver (SymmetricSolver)
+        return A(x)
     Ar, Ai = A if isinstance(A, tuple) else split_complex(A)
     B = x.shape[0]
     xt = np.ascontiguousarray(np.moveaxis(x, 0, -1))  # (m, k, B)
@@ -162,6 +164,108 @@ def apply_blocks(A, x: np.ndarray) -> np.ndarray:
         if Ai is not None:
             y = y + 1j * np.matmul(Ai, xt)
     return np.ascontiguousarray(np.moveaxis(y, -1, 0)) if B > 1 else y[None, ..., 0]
+
+
+class SymmetricSolver:
+    """Per-mode inverses that exploit two symmetries of the operators (exact, not approximate).
+
+    * Shared operators: modes ``i`` with ``rep[i] = j`` have the same operator as mode ``j``
+      (for example ``+kz`` and ``-kz`` when only ``kz^2`` enters), so one inverse serves both.
+    * Reflection: with the rows scaled by ``sign`` (+-1), the operator commutes with the
+      reversal of the node order (``y -> -y`` on a symmetric grid), so in the basis of even and
+      odd node combinations its inverse is two blocks of about ``n/2``: a quarter of the
+      flops and half the memory of the dense inverse.
+
+    Built by :meth:`BlockSystem.solver` when the system declares ``shared_modes`` and/or
+    ``reflect_sign``; called as ``solver(x)`` on ``(B, m, n)`` right-hand sides.
+    """
+
+    def __init__(self, inv_rep: np.ndarray, rep: np.ndarray, sign: np.ndarray | None, tol: float = 1e-6):
+        r, n, _ = inv_rep.shape
+        self.n = n
+        self.sign = None if sign is None else np.broadcast_to(np.asarray(sign, dtype=float), (len(rep), n))
+        self.parity = sign is not None
+        h = n // 2
+        self.h = h
+        self.odd = n % 2 == 1
+        if self.parity:
+            c = 1.0 / np.sqrt(2.0)
+            Pe = np.zeros((n, h + self.odd))
+            Po = np.zeros((n, h))
+            for j in range(h):
+                Pe[j, j] = Pe[n - 1 - j, j] = c
+                Po[j, j], Po[n - 1 - j, j] = c, -c
+            if self.odd:
+                Pe[h, h] = 1.0
+            G = inv_rep
+            Ge = Pe.T @ G @ Pe
+            Go = Po.T @ G @ Po
+            off = np.abs(Pe.T @ G @ Po).max() + np.abs(Po.T @ G @ Pe).max()
+            # the off-parity blocks are zero in exact arithmetic; what is left is the rounding
+            # of the inverse (about cond * eps), which a structural error would far exceed
+            if off > tol * np.abs(G).max():
+                raise ValueError(f"operators do not commute with the reflection (off-parity part {off:.2e})")
+            self.blocks = [split_complex(Ge), split_complex(Go)]
+        else:
+            self.blocks = [split_complex(inv_rep)]
+        # modes grouped by how many share an inverse (1 or 2 with the +-kz symmetry)
+        rep = np.asarray(rep)
+        uniq, inv_idx = np.unique(rep, return_inverse=True)
+        if uniq.size != r:
+            raise ValueError("one inverse per representative mode expected")
+        members = [np.flatnonzero(inv_idx == u) for u in range(r)]
+        self.groups = []
+        for size in sorted({len(mm) for mm in members}):
+            sel = np.array([u for u in range(r) if len(members[u]) == size])
+            cols = np.array([members[u] for u in sel])  # (r_size, size)
+            # the operator blocks of this group, gathered once (contiguous for matmul)
+            blocks = [tuple(None if b is None else np.ascontiguousarray(b[sel]) for b in bl) for bl in self.blocks]
+            self.groups.append((blocks, cols))
+        del self.blocks
+
+    @staticmethod
+    def _apply(blocks, cols, x):
+        """x: (B, m, k) complex, the modes ``cols`` (r_s, size) -> (B, r_s, size, k) result."""
+        Ar, Ai = blocks
+        B = x.shape[0]
+        rs, size = cols.shape
+        xs = x[:, cols.reshape(-1)]  # (B, rs*size, k)
+        k = xs.shape[-1]
+        xt = np.ascontiguousarray(xs.reshape(B, rs, size, k).transpose(1, 3, 2, 0))  # (rs, k, size, B)
+        xf = xt.view(np.float64).reshape(rs, k, 2 * size * B)
+        y = np.matmul(Ar, xf).view(np.complex128)
+        if Ai is not None:
+            y = y + 1j * np.matmul(Ai, xf).view(np.complex128)
+        return y.reshape(rs, k, size, B).transpose(3, 0, 2, 1)  # (B, rs, size, k)
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        B, m, n = x.shape
+        out = np.empty_like(x, dtype=complex)
+        if self.parity:
+            r = x * self.sign
+            h, c = self.h, 1.0 / np.sqrt(2.0)
+            a, b = r[..., :h], r[..., ::-1][..., :h]  # b_j = r_(n-1-j)
+            xe = (a + b) * c
+            if self.odd:
+                xe = np.concatenate([xe, r[..., h : h + 1]], axis=-1)
+            xo = (a - b) * c
+            for blocks, cols in self.groups:
+                ye = self._apply(blocks[0], cols, xe)
+                yo = self._apply(blocks[1], cols, xo)
+                flat = cols.reshape(-1)
+                ye = ye.reshape(B, -1, ye.shape[-1])
+                yo = yo.reshape(B, -1, h)
+                low = (ye[..., :h] + yo) * c
+                high = (ye[..., :h] - yo) * c
+                out[:, flat, :h] = low
+                out[:, flat, n - h:] = high[..., ::-1]
+                if self.odd:
+                    out[:, flat, h] = ye[..., h]
+            return out
+        for blocks, cols in self.groups:
+            y = self._apply(blocks[0], cols, x)
+            out[:, cols.reshape(-1)] = y.reshape(B, -1, n)
+        return out
 
 
 @dataclass
@@ -185,6 +289,13 @@ class BlockSystem:
     constraint: np.ndarray
     mass_fn: object = None
     """Optional structured ``x -> M x`` (same result as the dense product, faster)."""
+    shared_modes: np.ndarray | None = None
+    """Optional ``(m,)`` ints: mode ``i`` has exactly the operator of mode ``shared_modes[i]``
+    (a representative with ``shared_modes[j] = j``); the solver then inverts each once."""
+    reflect_sign: np.ndarray | None = None
+    """Optional ``(n,)`` or ``(m, n)`` +-1: with the rows scaled by it, each mode's operator commutes with
+    the reversal of the node order; the solver then works on even and odd parts
+    (:class:`SymmetricSolver`).  Checked when the solver is built."""
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
@@ -201,31 +312,51 @@ class BlockSystem:
     def shape(self):
         return self.M.shape[:2]
 
-    def operator(self, a: float, b_dt: float) -> np.ndarray:
-        """``a M - b_dt L`` with the constraint rows replaced by ``C``."""
-        A = a * self.M - b_dt * self.L
-        c = self.constraint[..., None]
-        return np.where(c, self.C, A)
+    def operator(self, a: float, b_dt: float, modes=None) -> np.ndarray:
+        """``a M - b_dt L`` with the constraint rows replaced by ``C`` (all modes, or the
+        indices ``modes``)."""
+        if modes is None:
+            M, L, C, con = self.M, self.L, self.C, self.constraint
+        else:
+            M, L, C, con = self.M[modes], self.L[modes], self.C[modes], self.constraint[modes]
+        A = a * M - b_dt * L
+        return np.where(con[..., None], C, A)
 
     def solver(self, a: float, b_dt: float):
         """The inverse of :meth:`operator` in the form :func:`apply_blocks` applies fastest."""
         key = ("split", float(a), float(b_dt))
         out = self._cache.get(key)
         if out is None:
-            out = self._cache[key] = split_complex(self.inverse(a, b_dt))
+            if self.shared_modes is None and self.reflect_sign is None:
+                out = split_complex(self.inverse(a, b_dt))
+            else:
+                m = self.M.shape[0]
+                rep = np.arange(m) if self.shared_modes is None else np.asarray(self.shared_modes)
+                reps = np.unique(rep)
+                A = self.operator(a, b_dt, modes=reps)
+                if self.reflect_sign is not None:
+                    sign = np.broadcast_to(np.asarray(self.reflect_sign, dtype=float), (m, A.shape[-1]))
+                    A = A * sign[reps][..., None]
+                out = SymmetricSolver(self._invert(A), rep, self.reflect_sign)
+            self._cache[key] = out
         return out
 
-    def inverse(self, a: float, b_dt: float) -> np.ndarray:
-        """Stacked inverse of :meth:`operator`, cached per ``(a, b_dt)``."""
+    @staticmethod
+    def _invert(A):
+        cond = np.linalg.cond(A)
+        if not np.all(np.isfinite(cond)) or np.max(cond) > 1e15:
+            raise np.linalg.LinAlgError(f"implicit operator is singular or ill-conditioned (cond={np.max(cond):.2e})")
+        return np.linalg.inv(A)
+
+    def inverse(self, a: float, b_dt: float, modes=None) -> np.ndarray:
+        """Stacked inverse of :meth:`operator`, cached per ``(a, b_dt)``; ``modes`` (indices)
+        inverts only those (not cached)."""
+        if modes is not None:
+            return self._invert(self.operator(a, b_dt, modes=np.atleast_1d(modes)))
         key = (float(a), float(b_dt))
         inv = self._cache.get(key)
         if inv is None:
-            A = self.operator(a, b_dt)
-            cond = np.linalg.cond(A)
-            if not np.all(np.isfinite(cond)) or np.max(cond) > 1e15:
-                raise np.linalg.LinAlgError(f"implicit operator is singular or ill-conditioned (cond={np.max(cond):.2e})")
-            inv = np.linalg.inv(A)
-            self._cache[key] = inv
+            inv = self._cache[key] = self._invert(self.operator(a, b_dt))
         return inv
 
     def mass(self, x: np.ndarray) -> np.ndarray:
@@ -311,6 +442,37 @@ class BlockStepper:
             self._count = None
         elif self._count is not None:
             self._count[members] = 0
+
+    def history_state(self) -> dict:
+        """The multistep history as plain arrays, for a checkpoint (see :meth:`set_history_state`).
+
+        Keys ``h{j}_{i}_{Mx|Lx|N}`` (history level j, newest first; system i) and
+        ``count``; entries not yet computed are absent.  Restoring it gives the next
+        :meth:`step` bit for bit the result it would have had.
+        """
+        out = {}
+        if self._count is not None:
+            out["count"] = self._count.copy()
+        for j, entry in enumerate(self._hist):
+            for i, d in enumerate(entry):
+                for key, val in d.items():
+                    if val is not None:
+                        out[f"h{j}_{i}_{key}"] = np.array(val, copy=True)
+        return out
+
+    def set_history_state(self, state: dict) -> None:
+        """Restore a history written by :meth:`history_state` (an empty one resets it)."""
+        if "count" not in state:
+            self.reset_history()
+            return
+        depth = 1 + max((int(k.split("_")[0][1:]) for k in state if k.startswith("h")), default=-1)
+        ns = len(self.systems)
+        hist = []
+        for j in range(depth):
+            hist.append([{key: (np.array(state[f"h{j}_{i}_{key}"]) if f"h{j}_{i}_{key}" in state else None)
+                          for key in ("Mx", "Lx", "N")} for i in range(ns)])
+        self._hist = hist
+        self._count = np.array(state["count"], dtype=int)
 
     # ------------------------------------------------------------------ stepping
     def step(self, states, t: float, bc_values):

@@ -394,6 +394,7 @@ class ChannelPlant:
         self.sys_v, sys_e, cpl = vorticity_systems(p.Re, self.kx, self.kz, c, self.base)
         # the lift-up coupling is diagonal in y: keep it as a profile per mode (explicit)
         self._lift = np.ascontiguousarray(np.diagonal(cpl, axis1=1, axis2=2))
+        self._set_structure(self.sys_v, sys_e)
         systems = [self.sys_v]
         if p.ndim == 3:
             self.sys_eta = sys_e
@@ -405,15 +406,44 @@ class ChannelPlant:
         # uniform unit forcing (a pressure gradient) and zero wall values
         sch = self.stepper.scheme
         if sch.kind == "multistep":
-            inv = self.sys_v.inverse(sch.a[0], p.dt * sch.b[0])
+            inv = self.sys_v.inverse(sch.a[0], p.dt * sch.b[0], modes=[0])
         else:
-            inv = self.sys_v.inverse(1.0, p.dt * sch.A[-1][-1])
+            inv = self.sys_v.inverse(1.0, p.dt * sch.A[-1][-1], modes=[0])
         e = np.ones(n)
         e[[lo, up]] = 0.0
         self._U1 = (inv[0] @ (p.dt * e)).real
         self._flux_U1 = float(c.integrate(self._U1))
         self._bc_v = np.zeros((self.batch, m, n), dtype=complex)
         self.reset()
+
+    def _set_structure(self, sys_v, sys_e):
+        """Declare what the implicit solves may exploit (exact symmetries, see
+        :class:`~flowenvs.core.imex.SymmetricSolver`): the operators depend on kz only through
+        kz^2, so modes +kz and -kz share an inverse; the base flow is even in y, so with the
+        dv/dy row of the upper wall negated (the mean mode has no such row) each operator
+        commutes with y -> -y.  The mass products are structured: ``lap v`` and ``eta``."""
+        n = self.ny
+        if self.params.ndim == 3:
+            nz, nkx = self.mode_shape
+            jz = np.arange(nz)
+            jrep = np.where(jz <= nz // 2, jz, nz - jz)
+            rep = (jrep[:, None] * nkx + np.arange(nkx)[None, :]).reshape(-1)
+        else:
+            rep = None
+        sign_v = np.ones((self.n_modes, n))
+        sign_v[1:, self.cheb.upper - 1] = -1.0
+        sys_v.shared_modes = sys_e.shared_modes = rep
+        sys_v.reflect_sign = sign_v
+        sys_e.reflect_sign = np.ones(n)
+        sys_v.mass_fn = self._mass_v
+        sys_e.mass_fn = np.copy
+
+    def _mass_v(self, x):
+        """``lap v = D^2 v - k^2 v`` per mode (``U'`` itself in the mean mode)."""
+        out = _rmul(x, self._D2T)
+        out -= self._k2 * x
+        out[:, 0] = x[:, 0]
+        return out
 
     # ------------------------------------------------------------------ state
     def reset(self, V=None, E=None):
@@ -443,6 +473,34 @@ class ChannelPlant:
         self.t[b] = 0.0
         self.wall[b] = 0.0
         self.stepper.reset_history(b)
+
+    def get_state(self) -> dict:
+        """Everything the next steps depend on, as arrays: ``V``, ``E`` (3D), ``t``, ``wall``
+        and the stepper's multistep history (keys ``stepper/...``).  :meth:`set_state` on a
+        plant with the same parameters and batch continues bit for bit
+        (:mod:`flowenvs.physics.state_io` writes it to disk)."""
+        out = {"V": self.V.copy(), "t": self.t.copy(), "wall": self.wall.copy()}
+        if self.E is not None:
+            out["E"] = self.E.copy()
+        out.update({"stepper/" + k: v for k, v in self.stepper.history_state().items()})
+        return out
+
+    def set_state(self, state: dict) -> None:
+        """Restore a :meth:`get_state` dict (shapes are checked)."""
+        B, m, n = self.batch, self.n_modes, self.ny
+        self.V = self._check(state["V"], (B, m, n))
+        if self.params.ndim == 3:
+            if "E" not in state:
+                raise ValueError("a 3D plant state needs 'E'")
+            self.E = self._check(state["E"], (B, m, n))
+        elif "E" in state:
+            raise ValueError("a 2D plant has no eta state")
+        t = np.array(state["t"], dtype=float)
+        if t.shape != (B,):
+            raise ValueError(f"t must have shape {(B,)}, got {t.shape}")
+        self.t = t
+        self.wall = self._check(state["wall"], (B, 2, m))
+        self.stepper.set_history_state({k[8:]: v for k, v in state.items() if k.startswith("stepper/")})
 
     def _check(self, a, shape):
         a = np.array(a, dtype=complex)
@@ -642,17 +700,38 @@ class ChannelPlant:
             Nv = -_rmul(ia * Hx, self._DT) - self._k2 * Hy
             Nv[:, 0] = Hx[:, 0]
             return [Nv]
-        S = np.stack([q[k] for k in ("u", "v", "w", "om_x", "om_y", "om_z")], axis=1)
-        P = f.to_physical(self._unflat(S, 2))
+        bufs = self._buffers(B)
+        b6, b3, H, Hh = bufs["in"], bufs["out"], bufs["H"], bufs["Hh"]
+        for i, key in enumerate(("u", "v", "w", "om_x", "om_y", "om_z")):
+            f.fill_padded(b6, self._unflat(q[key], 1), index=(slice(None), i))
+        P = f.to_physical2_into(b6)
         u, v, w, ox, oy, oz = (P[:, i] for i in range(6))
-        H = np.stack([v * oz - w * oy, w * ox - u * oz, u * oy - v * ox], axis=1)
-        Hh = f.to_spectral(H).reshape(B, 3, m, n)
-        Hx, Hy, Hz = Hh[:, 0], Hh[:, 1], Hh[:, 2]
+        tmp = bufs["tmp"]
+        for j, (a1, b1, a2, b2) in enumerate(((v, oz, w, oy), (w, ox, u, oz), (u, oy, v, ox))):
+            np.multiply(a1, b1, out=H[:, j])
+            np.multiply(a2, b2, out=tmp)
+            H[:, j] -= tmp
+        f.to_spectral2_into(b3, H, Hh)
+        Hf = Hh.reshape(B, 3, m, n)
+        Hx, Hy, Hz = Hf[:, 0], Hf[:, 1], Hf[:, 2]
         Nv = -_rmul(ia * Hx + ib * Hz, self._DT) - self._k2 * Hy
         Nv[:, 0] = Hx[:, 0]
         Ne = ib * Hx - ia * Hz + self._lift * V
         Ne[:, 0] = Hz[:, 0]
         return [Nv, Ne]
+
+    def _buffers(self, B):
+        """Work buffers of the 3D nonlinear term for batch size ``B`` (kept between steps:
+        fresh multi-megabyte arrays cost page faults comparable to the transforms)."""
+        bufs = getattr(self, "_work", None)
+        if bufs is None or bufs["B"] != B:
+            f, n = self.fourier, self.ny
+            bufs = {"B": B, "in": f.buffers2((B, 6), n), "out": f.buffers2((B, 3), n)}
+            bufs["H"] = np.zeros_like(bufs["out"]["phys"])
+            bufs["tmp"] = np.zeros_like(bufs["H"][:, 0])
+            bufs["Hh"] = np.zeros((B, 3) + tuple(self.mode_shape) + (n,), dtype=complex)
+            self._work = bufs
+        return bufs
 
     def velocity(self):
         """Spectral perturbation velocity ``(u', v, w')`` each ``(B, *mode_shape, ny)``.
@@ -709,6 +788,17 @@ class ChannelPlant:
         q = self._fields(self.V, self.E)
         wgt = self.fourier.parseval.reshape(-1)[:, None]
         return np.sum(wgt * (q["u"] * np.conj(q["v"])).real, axis=1)
+
+    def fluctuation_profiles(self) -> dict:
+        """Horizontal means of the fluctuation products per height, each ``(B, ny)``:
+        ``"uu"``, ``"vv"``, ``"ww"``, ``"uv"`` (``<u'u'>`` ..., in U_c^2; fluctuations about
+        the horizontal mean, so the mean mode is left out)."""
+        q = self._fields(self.V, self.E)
+        wgt = (self.fourier.parseval.reshape(-1) * self._act_nonmean)[:, None]
+        u, v = q["u"], q["v"]
+        w = q.get("w", np.zeros_like(u))
+        prod = lambda a, b: np.sum(wgt * (a * np.conj(b)).real, axis=1)  # noqa: E731
+        return {"uu": prod(u, u), "vv": prod(v, v), "ww": prod(w, w), "uv": prod(u, v)}
 
     def fik_drag(self) -> np.ndarray:
         """Drag from the Fukagata-Iwamoto-Kasagi identity, ``(B,)``.
