@@ -9,6 +9,8 @@ stable-baselines3 model (``model.zip`` or the results folder of ``baselines/trai
 ``flowenvs benchmark [--env ID ...] [--seeds N] [--quick]`` runs every applicable agent
 and every trained model found under ``--results`` on every selected env over the same
 seeds, and writes tables, plots and a provenance record (:mod:`flowenvs.benchmark`).
+``flowenvs benchmark --robustness [--quick]`` runs them at nominal and under each mismatch
+(actuator lag, sensor noise, sensor-plane height error, Ra +-20%; docs/robustness-env.md).
 """
 
 from __future__ import annotations

@@ -60,6 +60,12 @@ REWARDS = ("nusselt", "quadratic")
 INITIAL_STATES = ("rolls", "modes")
 """Initial states (config field ``initial_state``); see the Starting State section."""
 
+RANDOMIZABLE = ("Ra", "Pr", "actuator_lag")
+"""Keys of the config field ``randomize``: parameters drawn per episode from a seeded
+uniform distribution (docs/robustness-env.md)."""
+
+_OWN_PARAMS = ("Ra", "Pr", "alpha_x", "alpha_y", "nx", "ny", "nz", "dt", "scheme", "sensor_heights")
+
 
 # ----------------------------------------------------------------------------- config
 def _check_schedule(sched) -> tuple:
@@ -74,6 +80,80 @@ def _check_schedule(sched) -> tuple:
     if any(b[0] <= a[0] for a, b in zip(pairs, pairs[1:])):
         raise ValueError(f"ra_schedule times must increase, got {sched!r}")
     return pairs
+
+
+def _check_randomize(spec) -> tuple:
+    """``randomize``: a mapping (or a tuple of pairs) ``{name: (lo, hi)}`` with names in
+    :data:`RANDOMIZABLE`, ``lo <= hi`` finite; returned as a sorted tuple of
+    ``(name, (lo, hi))`` pairs (hashable, as a frozen config needs)."""
+    if spec is None:
+        return ()
+    try:
+        items = dict(spec).items()
+    except (TypeError, ValueError):
+        raise ValueError(f"randomize must be a mapping {{name: (lo, hi)}}, got {spec!r}") from None
+    out = []
+    for name, rng in items:
+        if name not in RANDOMIZABLE:
+            raise ValueError(f"randomize: unknown parameter {name!r}; allowed: {RANDOMIZABLE}")
+        try:
+            lo, hi = (float(v) for v in rng)
+        except (TypeError, ValueError):
+            raise ValueError(f"randomize[{name!r}] must be a pair (lo, hi), got {rng!r}") from None
+        if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+            raise ValueError(f"randomize[{name!r}] must be finite with lo <= hi, got {rng!r}")
+        if name in ("Ra", "Pr") and lo <= 0:
+            raise ValueError(f"randomize[{name!r}] must be positive, got {rng!r}")
+        if name == "actuator_lag" and lo < 0:
+            raise ValueError(f"randomize['actuator_lag'] must be non-negative, got {rng!r}")
+        out.append((name, (lo, hi)))
+    return tuple(sorted(out))
+
+
+def _check_height_error(err, heights) -> float | tuple:
+    """``sensor_height_error``: a std ``sigma >= 0`` (offsets drawn per episode) or one fixed
+    offset per sensor plane; the planes must stay inside (0, 1) (for a std: within 5 sigma)."""
+    hs = np.asarray(heights, dtype=float)
+    if np.ndim(err) == 0:
+        try:
+            sigma = float(err)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"sensor_height_error must be a std (float) or one offset per plane, got {err!r}"
+            ) from None
+        if not (math.isfinite(sigma) and sigma >= 0):
+            raise ValueError(f"sensor_height_error (a std) must be non-negative and finite, got {err!r}")
+        if sigma > 0 and (np.any(hs - 5 * sigma <= 0) or np.any(hs + 5 * sigma >= 1)):
+            raise ValueError(
+                f"sensor_height_error={sigma}: the planes {tuple(hs)} +- 5 sigma must stay inside (0, 1)"
+            )
+        return sigma
+    try:
+        off = np.asarray(err, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"sensor_height_error must be a std (float) or one offset per plane, got {err!r}") from None
+    if off.shape != hs.shape or not np.all(np.isfinite(off)):
+        raise ValueError(
+            f"sensor_height_error as offsets needs {hs.size} finite values (one per plane), got {err!r}"
+        )
+    if np.any(hs + off <= 0) or np.any(hs + off >= 1):
+        raise ValueError(f"sensor_height_error={tuple(off)} moves a plane of {tuple(hs)} out of (0, 1)")
+    return tuple(float(v) for v in off)
+
+
+def _check_plant_kwargs(kw) -> tuple:
+    """``plant_kwargs``: extra :class:`RBCParams` fields (e.g. wall properties), as a sorted
+    tuple of ``(name, value)`` pairs; the env's own fields must be set directly."""
+    if kw is None:
+        return ()
+    try:
+        items = dict(kw).items()
+    except (TypeError, ValueError):
+        raise ValueError(f"plant_kwargs must be a mapping of RBCParams fields, got {kw!r}") from None
+    for k, _ in items:
+        if k in _OWN_PARAMS:
+            raise ValueError(f"plant_kwargs: set {k!r} as an env argument, not in plant_kwargs")
+    return tuple(sorted(items))
 
 
 @dataclass(frozen=True)
@@ -109,13 +189,22 @@ class RBCSuppressConfig:
     init_amplitude: float = 1.0e-2
     ra_schedule: tuple = ()
     random_phase: bool = True
+    actuator_lag: float = 0.0
+    sensor_noise: float = 0.0
+    sensor_height_error: float | tuple = 0.0
+    randomize: tuple | dict | None = ()
+    plant_kwargs: tuple | dict | None = ()
 
     ndim: ClassVar[int] = 2
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        set_("plant_kwargs", _check_plant_kwargs(self.plant_kwargs))
         # the plant validates Ra, Pr, alpha, grid, dt, scheme and sensor heights
-        p = self.params
+        try:
+            p = self.params
+        except TypeError as e:  # an unknown RBCParams field in plant_kwargs
+            raise ValueError(f"plant_kwargs: {e}") from None
         set_("sensor_heights", p.sensor_heights)
         for k in ("Ra", "Pr", "alpha_x", "dt"):
             set_(k, float(getattr(self, k)))
@@ -152,6 +241,15 @@ class RBCSuppressConfig:
             )
         set_("init_amplitude", _check_real("init_amplitude", self.init_amplitude, positive=True))
         set_("ra_schedule", _check_schedule(self.ra_schedule))
+        set_("actuator_lag", _check_real("actuator_lag", self.actuator_lag, nonneg=True))
+        set_("sensor_noise", _check_real("sensor_noise", self.sensor_noise, nonneg=True))
+        set_("sensor_height_error", _check_height_error(self.sensor_height_error, p.sensor_heights))
+        set_("randomize", _check_randomize(self.randomize))
+        rnd = dict(self.randomize)
+        if "actuator_lag" in rnd and self.actuator_lag > 0:
+            raise ValueError("give actuator_lag or randomize['actuator_lag'], not both")
+        if ("Ra" in rnd or "Pr" in rnd) and self.ra_schedule:
+            raise ValueError("randomize of Ra or Pr cannot be combined with ra_schedule")
         default_n = 32 if self.ndim == 2 else min(32, p.nx, p.ny)
         for k in ("n_act", "n_obs"):
             v = getattr(self, k)
@@ -168,7 +266,7 @@ class RBCSuppressConfig:
         """The plant's :class:`RBCParams`."""
         return RBCParams(
             Ra=self.Ra, Pr=self.Pr, alpha_x=self.alpha_x, nx=self.nx, nz=self.nz,
-            dt=self.dt, scheme=self.scheme, sensor_heights=self.sensor_heights,
+            dt=self.dt, scheme=self.scheme, sensor_heights=self.sensor_heights, **dict(self.plant_kwargs),
         )
 
     @property
@@ -195,6 +293,15 @@ class RBCSuppressConfig:
     @property
     def observation_shape(self) -> tuple:
         return (len(self.sensor_heights),) + (self.n_obs,) * (self.ndim - 1)
+
+    @property
+    def robust(self) -> bool:
+        """Whether any robustness option is on (``actuator_lag``, ``sensor_noise``,
+        ``sensor_height_error``, ``randomize``); all off by default."""
+        return bool(
+            self.actuator_lag > 0 or self.sensor_noise > 0 or self.randomize
+            or (self.sensor_height_error != 0.0)
+        )
 
     def as_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -224,6 +331,7 @@ class RBCSuppress3DConfig(RBCSuppressConfig):
         return RBCParams(
             Ra=self.Ra, Pr=self.Pr, alpha_x=self.alpha_x, alpha_y=self.alpha_y, nx=self.nx,
             ny=self.ny, nz=self.nz, dt=self.dt, scheme=self.scheme, sensor_heights=self.sensor_heights,
+            **dict(self.plant_kwargs),
         )
 
 
@@ -305,22 +413,25 @@ def _unstable_modes(plant: RBCPlant) -> tuple[np.ndarray, np.ndarray]:
     return _MODES[key]
 
 
-def _initial_rolls(cfg: RBCSuppressConfig) -> RollState | None:
+def _initial_rolls(cfg: RBCSuppressConfig, Ra: float | None = None, Pr: float | None = None) -> RollState | None:
     """Steady rolls of ``ROLL_PAIRS`` pairs per box on the env's grid (cached), or ``None``
     when the conduction state is linearly stable at that wavenumber (no rolls exist).
 
     The roll solution uses exactly the x-modes the plant can hold (``nx_roll = 2
     ceil(nkx / 3)`` points per roll wavelength), so embedded it is a fixed point of the
-    plant to round-off, not only of a finer grid.
+    plant to round-off, not only of a finer grid.  ``Ra``, ``Pr``: the plant's values if
+    they differ from the config's (a randomised or off-design plant).
     """
+    Ra = cfg.Ra if Ra is None else float(Ra)
+    Pr = cfg.Pr if Pr is None else float(Pr)
     alpha = ROLL_PAIRS * cfg.alpha_x
     nkx = cfg.nx // 2
     nx_roll = max(4, 2 * math.ceil(nkx / ROLL_PAIRS))
-    key = (cfg.Ra, cfg.Pr, alpha, cfg.nz, nx_roll)
+    key = (Ra, Pr, alpha, cfg.nz, nx_roll)
     if key not in _ROLLS:
-        sys = wtheta_system(cfg.Ra, cfg.Pr, np.array([alpha**2]), ChebyshevGrid(cfg.nz, 0.0, 1.0))
+        sys = wtheta_system(Ra, Pr, np.array([alpha**2]), ChebyshevGrid(cfg.nz, 0.0, 1.0))
         unstable = sys.eigenvalues(0)[0].real > 0
-        _ROLLS[key] = steady_rolls(cfg.Ra, cfg.Pr, alpha, nz=cfg.nz, nx=nx_roll) if unstable else None
+        _ROLLS[key] = steady_rolls(Ra, Pr, alpha, nz=cfg.nz, nx=nx_roll) if unstable else None
     return _ROLLS[key]
 
 
@@ -334,11 +445,60 @@ class _RBCTask:
     def __init__(self, config: RBCSuppressConfig, batch: int):
         self.config = cfg = config
         self.params = cfg.params
-        self.plant = RBCPlant(self.params, batch=batch, linear=cfg.linear)
         self.batch = batch
         self.n_steps = cfg.n_steps
-        self.rolls = _initial_rolls(cfg) if cfg.initial_state == "rolls" else None
+        rnd = dict(cfg.randomize)
+        # a fixed off-design plant (randomize with lo == hi) is built once; an interval of
+        # Ra or Pr rebuilds the plant at every reset (single envs only)
+        plant_params = self.params
+        self._redraw_plant = False
+        for k in ("Ra", "Pr"):
+            if k in rnd:
+                lo, hi = rnd[k]
+                if lo == hi:
+                    plant_params = plant_params.replace(**{k: lo})
+                elif batch != 1:
+                    raise ValueError(
+                        f"randomize[{k!r}] with lo < hi needs a single env: the members of a vector env share "
+                        f"one plant, hence one {k} (use gym.make_vec(..., vectorization_mode='sync'), or lo == hi)"
+                    )
+                else:
+                    self._redraw_plant = True
+        self.plant = RBCPlant(plant_params, batch=batch, linear=cfg.linear)
+        self._plants = {(plant_params.Ra, plant_params.Pr): self.plant}
+        self._setup_start()
         p = self.plant
+        self.steps = np.zeros(batch, dtype=int)
+        self.last_obs = np.zeros((batch,) + cfg.observation_shape, dtype=np.float32)
+        self._spatial = tuple(range(1, cfg.ndim))  # horizontal axes of a batched action
+        if cfg.ra_schedule and batch != 1:
+            raise ValueError("ra_schedule needs a single env (all members of a vector env share one Ra)")
+        self._ra_next = 0  # index of the next pending Ra step
+        self._interior = np.ones(p.nz, dtype=bool)
+        self._interior[[p.cheb.lower, p.cheb.upper]] = False
+        # robustness options (docs/robustness-env.md): per-member realised values
+        self.robust = cfg.robust
+        self._lagged = cfg.actuator_lag > 0 or "actuator_lag" in rnd
+        self._height_mode = cfg.sensor_height_error != 0.0
+        nplanes = len(cfg.sensor_heights)
+        self.real_lag = np.full(batch, cfg.actuator_lag)
+        self.real_noise = np.full(batch, cfg.sensor_noise)
+        self.real_heights = np.tile(np.asarray(cfg.sensor_heights, dtype=float), (batch, 1))
+        if isinstance(cfg.sensor_height_error, tuple):
+            self.real_heights += np.asarray(cfg.sensor_height_error)
+        self._P = None
+        if self._height_mode:
+            self._P = np.stack([p.cheb.interpolation_matrix(h) for h in self.real_heights])
+        self._noise_seed = np.zeros(batch, dtype=np.uint64)
+        self.command_rms = np.zeros(batch)
+        assert self.real_heights.shape == (batch, nplanes)
+
+    def _setup_start(self) -> None:
+        """The initial-state data of the plant's (Ra, Pr): rolls (or the growing modes),
+        their Nusselt number and theta energy, and the divergence cost."""
+        cfg, p = self.config, self.plant
+        Ra, Pr = p.params.Ra, p.params.Pr
+        self.rolls = _initial_rolls(cfg, Ra, Pr) if cfg.initial_state == "rolls" else None
         if self.rolls is None:
             self._X0 = np.zeros((p.n_modes, 2 * p.nz), dtype=complex)
             self._Y0 = np.zeros((p.n_modes, p.nz), dtype=complex) if self.params.ndim == 3 else None
@@ -364,14 +524,6 @@ class _RBCTask:
             self.divergence_cost = max(1.0, self.nu0 - 1.0)
         else:
             self.divergence_cost = max(1.0, cfg.max_theta_rms**2 / self.energy0)
-        self._interior = np.ones(p.nz, dtype=bool)
-        self._interior[[p.cheb.lower, p.cheb.upper]] = False
-        self.steps = np.zeros(batch, dtype=int)
-        self.last_obs = np.zeros((batch,) + cfg.observation_shape, dtype=np.float32)
-        self._spatial = tuple(range(1, cfg.ndim))  # horizontal axes of a batched action
-        if cfg.ra_schedule and batch != 1:
-            raise ValueError("ra_schedule needs a single env (all members of a vector env share one Ra)")
-        self._ra_next = 0  # index of the next pending Ra step
 
     # ---------------------------------------------------------------- state
     def initial_state(self, rng: np.random.Generator):
@@ -440,14 +592,75 @@ class _RBCTask:
             if self.plant.params.Ra != self.config.Ra:
                 self.plant.set_rayleigh(self.config.Ra)
             self._ra_next = 0
+        if self.robust:
+            self._draw_mismatch(i, rng)
         X, Y = self.initial_state(rng)
         self.restore_member(i, X, Y)
         return X, Y
 
+    # ---------------------------------------------------------------- robustness
+    def _draw_mismatch(self, i: int, rng: np.random.Generator) -> None:
+        """Draw member ``i``'s realised mismatch for the episode (docs/robustness-env.md).
+
+        The draws come from a child generator spawned from ``rng``'s seed sequence
+        (``rng.spawn(1)``), which does not advance ``rng`` itself: the initial state (roll
+        phase, noise) of a seed is the same with and without the robustness options.  Order
+        of the draws: Ra, Pr, actuator_lag (each uniform on its ``randomize`` interval),
+        the sensor-plane offsets (Gaussian, std ``sensor_height_error``, redrawn in the
+        rare case a plane leaves (0, 1)), the seed of the sensor noise.
+        """
+        cfg = self.config
+        g = rng.spawn(1)[0]
+        rnd = dict(cfg.randomize)
+        vals = {}
+        for k in ("Ra", "Pr", "actuator_lag"):
+            if k in rnd:
+                lo, hi = rnd[k]
+                vals[k] = lo if lo == hi else float(g.uniform(lo, hi))
+        if self._redraw_plant:  # batch 1: a plant at this episode's (Ra, Pr)
+            Ra = vals.get("Ra", cfg.Ra)
+            Pr = vals.get("Pr", cfg.Pr)
+            if (Ra, Pr) != (self.plant.params.Ra, self.plant.params.Pr):
+                plant = self._plants.get((Ra, Pr))
+                if plant is None:
+                    if len(self._plants) >= 8:  # keep a few (a finite set of values reuses them)
+                        self._plants.pop(next(iter(self._plants)))
+                    plant = RBCPlant(self.params.replace(Ra=Ra, Pr=Pr), batch=self.batch, linear=cfg.linear)
+                    self._plants[(Ra, Pr)] = plant
+                self.plant = plant
+                self._setup_start()
+        if "actuator_lag" in vals:
+            self.real_lag[i] = vals["actuator_lag"]
+        if isinstance(cfg.sensor_height_error, float) and cfg.sensor_height_error > 0:
+            h0 = np.asarray(cfg.sensor_heights, dtype=float)
+            while True:
+                h = h0 + cfg.sensor_height_error * g.standard_normal(h0.size)
+                if np.all((h > 0) & (h < 1)):
+                    break
+            self.real_heights[i] = h
+            self._P[i] = self.plant.cheb.interpolation_matrix(h)
+        if cfg.sensor_noise > 0:
+            self._noise_seed[i] = g.integers(0, 2**63, dtype=np.uint64)
+
+    def _noisy(self, obs: np.ndarray) -> np.ndarray:
+        """``obs`` plus the sensor noise of each member at its current step: Gaussian, std
+        ``sensor_noise``, from a generator seeded by (the episode's noise seed, the step
+        count), so a reading does not depend on how often it is taken; clipped to the box."""
+        if not self.config.sensor_noise > 0:
+            return obs
+        out = obs.astype(np.float64)
+        for i in range(self.batch):
+            g = np.random.default_rng([int(self._noise_seed[i]), int(self.steps[i])])
+            out[i] += self.real_noise[i] * g.standard_normal(obs.shape[1:])
+        b = self.config.observation_bound
+        return np.clip(out, -b, b).astype(np.float32)
+
     def restore_member(self, i: int, X, Y) -> None:
-        """Put member ``i`` back at a state from :meth:`reset_member` (step count 0)."""
+        """Put member ``i`` back at a state from :meth:`reset_member` (step count 0; the
+        wall temperature, i.e. the actuator-lag state, back to 0)."""
         self.plant.set_member(i, X, Y)
         self.steps[i] = 0
+        self.command_rms[i] = 0.0
 
     # ---------------------------------------------------------------- actions
     def parse_actions(self, actions, batched: bool):
@@ -479,17 +692,47 @@ class _RBCTask:
 
     def advance(self, values):
         p = self.plant
-        with np.errstate(all="ignore"):
-            p.step(p.wall_from_values(values), self.config.control_interval)
+        if self._lagged:
+            self._advance_lagged(values)
+        else:
+            with np.errstate(all="ignore"):
+                p.step(p.wall_from_values(values), self.config.control_interval)
         sched = self.config.ra_schedule
         while self._ra_next < len(sched) and p.t[0] >= sched[self._ra_next][0] - 1e-9 * self.config.dt:
             p.set_rayleigh(sched[self._ra_next][1])
             self._ra_next += 1
 
-    # ---------------------------------------------------------------- outputs
-    def observe(self) -> np.ndarray:
+    def _advance_lagged(self, values) -> None:
+        """One env step through the first-order actuator lag ``d theta_w/dt = (theta_cmd -
+        theta_w) / tau_d``: per solver step ``theta_w <- a theta_w + (1 - a) theta_cmd``,
+        ``a = exp(-dt / tau_d)`` (0 for tau_d = 0), the command held over the env step and
+        the plant's step imposing the updated theta_w at its new time level.  The lag state
+        theta_w is the plant's own wall value (``plant.wall``, reset with the member)."""
+        p, cfg = self.plant, self.config
+        cmd = np.asarray(p.wall_from_values(values)).reshape(self.batch, p.n_modes)
+        tau = self.real_lag
+        with np.errstate(divide="ignore", over="ignore"):
+            a = np.where(tau > 0, np.exp(-cfg.dt / np.where(tau > 0, tau, 1.0)), 0.0)[:, None]
+        ms = p.fourier.mean_square(p.spectral(cmd[:, :, None]))[..., 0]
+        self.command_rms = np.sqrt(ms)
         with np.errstate(all="ignore"):
-            return self.plant.sensors(self.config.n_obs).astype(np.float32)
+            for _ in range(cfg.control_interval):
+                p.step(a * p.wall + (1.0 - a) * cmd, 1)
+
+    # ---------------------------------------------------------------- outputs
+    def _read(self) -> np.ndarray:
+        """Noise-free sensor readings (float32), on the realised planes."""
+        with np.errstate(all="ignore"):
+            if self._P is None:
+                return self.plant.sensors(self.config.n_obs).astype(np.float32)
+            p = self.plant
+            s = np.einsum("bmn,bpn->bpm", p.X[:, :, p.nz:], self._P)
+            s = s.reshape(s.shape[:2] + p.mode_shape)
+            size = (int(self.config.n_obs),) * p.fourier.ndim
+            return p.fourier.values(s, size=size).astype(np.float32)
+
+    def observe(self) -> np.ndarray:
+        return self._noisy(self._read())
 
     def diagnostics(self) -> dict:
         p, cfg = self.plant, self.config
@@ -509,12 +752,18 @@ class _RBCTask:
                 d["reward"] = -(d["theta_rms"] ** 2 + cfg.control_penalty * d["control_norm"] ** 2) / self.energy0
         return d
 
-    @staticmethod
-    def info(d: dict, i: int, clipped: int) -> dict:
+    def info(self, d: dict, i: int, clipped: int) -> dict:
         out = {k: float(d[k][i]) for k in ("nu_lower", "nu_upper", "kinetic_energy", "control_norm", "time", "cfl", "theta_rms")}
         out["Ra"] = float(d["Ra"][i])
         out["clipped"] = int(clipped)
         out["diverged"] = bool(d["diverged"][i])
+        if self.robust:  # the realised mismatch of this episode
+            out["Pr"] = float(self.plant.params.Pr)
+            out["actuator_lag"] = float(self.real_lag[i])
+            out["sensor_noise"] = float(self.real_noise[i])
+            out["sensor_heights"] = self.real_heights[i].copy()
+            if self._lagged:
+                out["command_norm"] = float(self.command_rms[i])
         return out
 
     def finish(self, stepped: np.ndarray):
@@ -524,10 +773,11 @@ class _RBCTask:
         self.steps[stepped] += 1
         d = self.diagnostics()
         diverged = stepped & d["diverged"]
-        obs = self.observe()
+        clean = self._read()
         with np.errstate(invalid="ignore"):
-            outside = ~(np.abs(obs) <= self.config.observation_bound).reshape(self.batch, -1).all(axis=1)
+            outside = ~(np.abs(clean) <= self.config.observation_bound).reshape(self.batch, -1).all(axis=1)
         diverged |= stepped & outside
+        obs = self._noisy(clean)
         d["diverged"] = diverged
         keep = ~diverged
         self.last_obs[keep] = obs[keep]
@@ -731,6 +981,28 @@ _DOC_COMMON = """
       difference, with the transient conductive temperature it brings), before the
       observation is read; ``info["Ra"]`` announces the value now.  Each reset returns to
       ``Ra``.  Single envs only (a vector env rejects it: its members share one Ra).
+    - Robustness options (all off by default; docs/robustness-env.md).  The public
+      ``params`` / ``config`` (what model-based controllers design on) keep the nominal
+      values; only the plant and its sensors see the mismatch.
+    - ``actuator_lag`` (0): time constant tau_d (diffusion times) of a first-order lag
+      ``d theta_w/dt = (theta_cmd - theta_w) / tau_d`` between the action (theta_cmd, held
+      over the env step) and the wall temperature theta_w, discretised exactly per solver
+      step, ``theta_w <- a theta_w + (1 - a) theta_cmd`` with ``a = exp(-dt / tau_d)``; the
+      lag state is the plant's wall value, reset with the episode.  ``info["control_norm"]``
+      is then the rms of the applied theta_w and ``info["command_norm"]`` that of theta_cmd.
+    - ``sensor_noise`` (0): std (Delta T) of Gaussian noise added to every reading, drawn
+      from the episode's seed (a function of the seed and the step), clipped to the box.
+    - ``sensor_height_error`` (0): offsets of the sensor planes from ``sensor_heights``:
+      a std (offsets drawn per episode from the seed, Gaussian) or one fixed offset per
+      plane.  The realised heights are ``info["sensor_heights"]``.
+    - ``randomize`` ({{}}): ``{{name: (lo, hi)}}`` for ``Ra``, ``Pr``, ``actuator_lag``:
+      drawn uniformly per episode from the seed (``lo == hi``: a fixed off-design plant).
+      An interval of Ra or Pr rebuilds the plant at each reset (single envs only; the
+      start is then the rolls of the realised Ra and Pr, about 0.3-0.5 s per new value).
+    - ``plant_kwargs`` ({{}}): extra :class:`~flowenvs.physics.rbc.RBCParams` fields passed
+      to the plant and to ``params`` (e.g. wall properties).
+      With any robustness option on, ``info`` also holds the realised ``Pr``,
+      ``actuator_lag``, ``sensor_noise`` and ``sensor_heights``.
     - ``render_mode`` (None or "rgb_array"): frames of the total temperature T = 1 - z + theta
       (colour range [0, 1]) drawn with matplotlib's Agg canvas.
 
@@ -740,7 +1012,9 @@ _DOC_COMMON = """
     ## Version History
 
     - v0: initial version; the roll phase drawn from the seed (``random_phase``) since
-      flowenvs 0.2 (before, every seed started from the same rolls).
+      flowenvs 0.2 (before, every seed started from the same rolls).  The robustness
+      options (``actuator_lag``, ``sensor_noise``, ``sensor_height_error``, ``randomize``,
+      ``plant_kwargs``) were added later, off by default: the default env is unchanged.
 """
 
 
