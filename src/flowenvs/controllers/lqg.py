@@ -429,6 +429,14 @@ class LQGController(Controller):
         How a demand beyond theta_max is brought into the action box: pointwise clipping
         (default) or scaling the whole wall pattern down (same shape).  Either way the
         estimator is fed the wall temperature actually applied.
+    design_walls : "plant" or "isothermal"
+        With finite walls in ``params`` (``RBCParams.wall_lower`` / ``wall_upper``): design
+        for them ("plant", default: the report's C3 compensator) or for isothermal walls
+        ("isothermal": C1).  No effect on an isothermal plant.
+    actuator_lag : float, optional
+        Actuator time constant ``tau_d = 1 / omega_d`` (diffusion times) the design model
+        includes (:func:`flowenvs.linear.rbc.discrete_model`); default None (no lag).  The
+        estimator is then fed the command, the lag being part of its model.
 
     Attributes
     ----------
@@ -444,6 +452,7 @@ class LQGController(Controller):
         self, params, control_interval, theta_max, n_act, n_obs, zero_mean_action=False, *,
         gamma=0.1, beta=1e3, Ra_design=None, Pr_design=None, weight="theta", mean_mode="zero", reg=1e-6,
         decay_rate=20.0, saturation="clip", order=None, reduction="modal", model_nz=None,
+        design_walls="plant", actuator_lag=None,
     ):
         if not theta_max > 0:
             raise ValueError(f"theta_max must be positive, got {theta_max!r}")
@@ -463,6 +472,15 @@ class LQGController(Controller):
         if saturation not in ("clip", "scale"):
             raise ValueError(f"saturation must be 'clip' or 'scale', got {saturation!r}")
         self.params = p = params
+        if design_walls not in ("plant", "isothermal"):
+            raise ValueError(f"design_walls must be 'plant' or 'isothermal', got {design_walls!r}")
+        self.design_walls = design_walls
+        self.actuator_lag = None if actuator_lag is None else float(actuator_lag)
+        if self.actuator_lag is not None and not (np.isfinite(self.actuator_lag) and self.actuator_lag > 0):
+            raise ValueError(f"actuator_lag must be None or positive, got {actuator_lag!r}")
+        use = design_walls == "plant"
+        wl = getattr(p, "wall_lower", None) if use else None
+        wu = getattr(p, "wall_upper", None) if use else None
         self.control_interval = int(control_interval)
         self.theta_max = float(theta_max)
         self.zero_mean_action = bool(zero_mean_action)
@@ -496,6 +514,7 @@ class LQGController(Controller):
                     self.Ra_design, self.Pr_design, float(np.sqrt(k2[mi])), self.model_nz, p.dt, p.scheme,
                     self.control_interval, tuple(p.sensor_heights), float(gamma), float(beta), weight,
                     float(reg), float(decay_rate), self.order, reduction,
+                    wall_lower=wl, wall_upper=wu, actuator_lag=self.actuator_lag,
                 )
             ds = self.designs[key]
             groups.setdefault(ds.model.n_states, []).append((mi, ds))
@@ -701,16 +720,28 @@ _DESIGNS: dict = {}
 
 
 def cached_design(
-    Ra, Pr, k, nz, dt, scheme, N, heights, gamma, beta, weight, reg, decay_rate, order=None, reduction="modal"
+    Ra, Pr, k, nz, dt, scheme, N, heights, gamma, beta, weight, reg, decay_rate, order=None, reduction="modal",
+    *, walls="lower", wall_lower=None, wall_upper=None, actuator_lag=None,
 ) -> ModeDesign:
     """:func:`design_mode` of :func:`discrete_model` (reduced to ``order`` states by
-    :func:`reduce_model` if given), memoised per arguments (in memory)."""
+    :func:`reduce_model` if given), memoised per arguments (in memory).  The keyword
+    arguments ``walls``, ``wall_lower``, ``wall_upper``, ``actuator_lag`` are passed to
+    :func:`discrete_model` (a compensator that knows the finite walls / the lag, or that
+    drives both walls); the defaults give the envs' design."""
+    walls = (walls,) if isinstance(walls, str) else tuple(walls)
+    wall_lower = None if wall_lower is None else tuple(float(v) for v in wall_lower)
+    wall_upper = None if wall_upper is None else tuple(float(v) for v in wall_upper)
     key = (Ra, Pr, round(k, 12), nz, dt, scheme, N, heights, gamma, beta, weight, reg, decay_rate, order, reduction)
+    if walls != ("lower",) or wall_lower is not None or wall_upper is not None or actuator_lag is not None:
+        key = key + (walls, wall_lower, wall_upper, actuator_lag)
     d = _DESIGNS.get(key)
     if d is None:
         if len(_DESIGNS) > 512:
             _DESIGNS.clear()
-        model = discrete_model(Ra, Pr, k, nz, dt, scheme, N, sensor_heights=heights, walls="lower")
+        model = discrete_model(
+            Ra, Pr, k, nz, dt, scheme, N, sensor_heights=heights, walls=walls,
+            wall_lower=wall_lower, wall_upper=wall_upper, actuator_lag=actuator_lag,
+        )
         proj = None
         if order is not None:
             model, T, W, _ = reduce_model(model, order, reduction)

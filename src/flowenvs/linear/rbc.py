@@ -21,11 +21,17 @@ actuation) or the proportional feedback law of the actuator on one sensor plane,
 The growth rates ``sigma`` (perturbations ~ exp(sigma t)) are the eigenvalues of the
 operator restricted to the subspace that satisfies the homogeneous boundary rows
 (:meth:`flowenvs.core.imex.BlockSystem.reduced`).
+
+Finite walls (``wall_lower`` / ``wall_upper`` keywords, docs/robustness.md): a pair
+``(thickness, k_wall / k_fluid)`` is the DNS's quasi-steady wall (a Robin row per mode);
+a triple ``(thickness, k_wall / k_fluid, kappa_wall / kappa_fluid)`` is a dynamic wall
+with its own heat equation (extra nodal unknowns, linear models only).  ``discrete_model``
+also takes an ``actuator_lag`` (first-order, exact per solver step).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 
 import numpy as np
@@ -34,7 +40,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ..core.chebyshev import ChebyshevGrid
 from ..core.imex import BlockSystem
-from ..physics.rbc import RA_C, wtheta_system
+from ..physics.rbc import RA_C, check_wall, wall_robin, wtheta_system
 
 __all__ = [
     "growth_rate",
@@ -91,19 +97,98 @@ def _grid(nz: int) -> ChebyshevGrid:
 
 
 # ----------------------------------------------------------------------------- operators
-def _build(Ra: float, Pr: float, k: float, K: float, z_s: float, nz: int) -> BlockSystem:
+def _build(Ra: float, Pr: float, k: float, K: float, z_s: float, nz: int, walls=(None, None)) -> BlockSystem:
     """Unvalidated :func:`feedback_system` (accepts Ra = 0)."""
     cheb = _grid(nz)
-    base = wtheta_system(Ra, Pr, np.array([k * k]), cheb)
+    base, rows = _system(Ra, Pr, k, nz, walls)
     n = cheb.n
     C = base.C.copy()
     if K != 0.0:
         # actuator row: theta(0) + K theta(z_s) = 0, the interpolation row in the theta block
-        C[0, n + cheb.lower, n:] += K * cheb.interpolation_matrix([z_s])[0]
+        P = cheb.interpolation_matrix([z_s])[0]
+        if walls[0] is None:
+            C[0, n + cheb.lower, n:2 * n] += K * P
+        elif len(walls[0]) == 3:  # dynamic wall: its outer node is at -K theta(z_s)
+            C[0, rows[0], n:2 * n] += K * P
+        else:  # finite wall: the outer surface is at -K theta(z_s); row a theta - b theta' = g u
+            g = float(wall_robin(k, walls[0])[2])
+            C[0, n + cheb.lower, n:] += g * K * P
     return BlockSystem(M=base.M, L=base.L, C=C, constraint=base.constraint.copy())
 
 
-def feedback_system(Ra, Pr, k, K=0.0, z_s=0.5, nz=33) -> BlockSystem:
+def _walls(wall_lower, wall_upper) -> tuple:
+    fin = (check_wall(wall_lower, "wall_lower", dynamic=True), check_wall(wall_upper, "wall_upper", dynamic=True))
+    kinds = {len(w) for w in fin if w is not None}
+    if len(kinds) > 1:
+        raise ValueError("wall_lower, wall_upper: both finite walls must be quasi-steady (2 entries) or both dynamic (3)")
+    return fin
+
+
+def _wall_nodes(nz: int) -> int:
+    """Chebyshev nodes of a dynamic wall."""
+    return max(9, (nz + 1) // 2)
+
+
+def _system(Ra: float, Pr: float, k: float, nz: int, fin=(None, None)):
+    """The (w, theta) system of one mode, extended by dynamic walls if ``fin`` has any.
+
+    Returns ``(BlockSystem, rows)`` with ``rows = (lower, upper)`` the constraint rows
+    whose right-hand side is that wall's input: the theta wall node (isothermal or
+    quasi-steady wall) or the outer node of a dynamic wall.
+
+    A dynamic wall ``(d, kappa, alpha)`` has its own nodal unknowns ``theta_w`` on a
+    Chebyshev grid of :func:`_wall_nodes` points over ``[-d, 0]`` (lower) or ``[1, 1 + d]``
+    (upper), appended after ``[w | theta]``, with ``M = I`` and
+    ``L = alpha (D_w^2 - k^2)`` (``alpha`` the diffusivity ratio: time is the fluid's
+    diffusion time).  Rows: outer node ``theta_w = u``; wall interface node
+    ``theta_w = theta`` (temperature continuity); the fluid's theta wall row becomes the
+    flux continuity ``theta' = kappa theta_w'``.
+    """
+    cheb = _grid(nz)
+    n = cheb.n
+    q = k * k
+    dyn = [w is not None and len(w) == 3 for w in fin]
+    if not any(dyn):
+        sysm = wtheta_system(Ra, Pr, np.array([q]), cheb, *fin)
+        return sysm, (n + cheb.lower, n + cheb.upper)
+    base = wtheta_system(Ra, Pr, np.array([q]), cheb)
+    nw = _wall_nodes(nz)
+    sizes = [2 * n] + [nw for d in dyn if d]
+    N = sum(sizes)
+    M = np.zeros((1, N, N))
+    L = np.zeros_like(M)
+    C = np.zeros_like(M)
+    con = np.zeros((1, N), dtype=bool)
+    M[0, :2 * n, :2 * n] = base.M[0]
+    L[0, :2 * n, :2 * n] = base.L[0]
+    C[0, :2 * n, :2 * n] = base.C[0]
+    con[0, :2 * n] = base.constraint[0]
+    rows = [n + cheb.lower, n + cheb.upper]
+    off = 2 * n
+    D = cheb.D
+    for side, wall in enumerate(fin):
+        if wall is None:
+            continue
+        d, kappa, alpha = wall
+        g = ChebyshevGrid(nw, -d, 0.0) if side == 0 else ChebyshevGrid(nw, 1.0, 1.0 + d)
+        sl = slice(off, off + nw)
+        M[0, sl, sl] = np.eye(nw)
+        L[0, sl, sl] = alpha * (g.D2 - q * np.eye(nw))
+        outer, inner = (off + g.lower, off + g.upper) if side == 0 else (off + g.upper, off + g.lower)
+        fl = n + (cheb.lower if side == 0 else cheb.upper)  # the fluid's theta wall node
+        C[0, outer, outer] = 1.0
+        C[0, inner, inner] = 1.0
+        C[0, inner, fl] = -1.0
+        C[0, fl, :] = 0.0
+        C[0, fl, n:2 * n] = D[fl - n]
+        C[0, fl, sl] -= kappa * g.D[(inner - off)]
+        con[0, [outer, inner]] = True
+        rows[side] = outer
+        off += nw
+    return BlockSystem(M=M, L=L, C=C, constraint=con), tuple(rows)
+
+
+def feedback_system(Ra, Pr, k, K=0.0, z_s=0.5, nz=33, *, wall_lower=None, wall_upper=None) -> BlockSystem:
     """Linearised (w, theta) system of one wavenumber with proportional wall feedback.
 
     The lower-wall (actuator) boundary row of :func:`~flowenvs.physics.rbc.wtheta_system`
@@ -126,6 +211,9 @@ def feedback_system(Ra, Pr, k, K=0.0, z_s=0.5, nz=33) -> BlockSystem:
         Sensor height in units of d, strictly inside (0, 1).
     nz : int, optional
         Chebyshev Gauss-Lobatto nodes in z, >= 9.
+    wall_lower, wall_upper : (thickness, conductivity_ratio), optional
+        Finite (quasi-steady) walls, see :func:`flowenvs.physics.rbc.wall_robin`; with a
+        finite lower wall the feedback sets its outer surface, ``u = -K theta(z_s)``.
 
     Returns
     -------
@@ -144,17 +232,17 @@ def feedback_system(Ra, Pr, k, K=0.0, z_s=0.5, nz=33) -> BlockSystem:
     K = _check_gain(K)
     z_s = _check_zs(z_s)
     nz = _check_nz(nz)
-    return _build(Ra, Pr, k, K, z_s, nz)
+    return _build(Ra, Pr, k, K, z_s, nz, _walls(wall_lower, wall_upper))
 
 
-def _pencil(Pr: float, k: float, K: float, z_s: float, nz: int):
+def _pencil(Pr: float, k: float, K: float, z_s: float, nz: int, walls=(None, None)):
     """``(A0, A1)`` with ``A0 + Ra A1`` the reduced operator of :meth:`BlockSystem.reduced`.
 
     The boundary rows, hence the constrained basis ``Z`` and ``E M Z``, do not depend on
     Ra, and ``L`` is affine in Ra, so the reduced operator is affine in Ra too.
     """
-    s0 = _build(0.0, Pr, k, K, z_s, nz)
-    s1 = _build(1.0, Pr, k, K, z_s, nz)
+    s0 = _build(0.0, Pr, k, K, z_s, nz, walls)
+    s1 = _build(1.0, Pr, k, K, z_s, nz, walls)
     con = s0.constraint[0]
     E = ~con
     Z = scipy.linalg.null_space(s0.C[0][con])
@@ -175,7 +263,7 @@ def _leading(ev: np.ndarray) -> complex:
 
 
 # ----------------------------------------------------------------------------- growth rate
-def growth_rate(Ra, Pr, k, nz=33) -> complex:
+def growth_rate(Ra, Pr, k, nz=33, *, wall_lower=None, wall_upper=None) -> complex:
     """Leading eigenvalue of the uncontrolled linearised conduction state.
 
     Parameters
@@ -194,7 +282,9 @@ def growth_rate(Ra, Pr, k, nz=33) -> complex:
     complex
         The eigenvalue ``sigma`` with the largest real part (perturbations grow as
         ``exp(sigma t)``), in units of kappa/d^2 (inverse thermal diffusion times).
-        Walls are no-slip with ``theta = 0`` on both (no actuation).
+        Walls are no-slip with ``theta = 0`` on both (no actuation), or, with
+        ``wall_lower`` / ``wall_upper`` = ``(thickness, conductivity_ratio)``, finite
+        quasi-steady walls with ``theta = 0`` on their outer surfaces.
 
     Raises
     ------
@@ -206,7 +296,7 @@ def growth_rate(Ra, Pr, k, nz=33) -> complex:
     >>> growth_rate(1708.0, 1.0, 3.117).real  # doctest: +ELLIPSIS
     0.00181255...
     """
-    sysm = feedback_system(Ra, Pr, k, K=0.0, nz=nz)
+    sysm = feedback_system(Ra, Pr, k, K=0.0, nz=nz, wall_lower=wall_lower, wall_upper=wall_upper)
     return _leading(sysm.eigenvalues(0))
 
 
@@ -241,7 +331,7 @@ def _first_crossing(A0, A1, Ra_min=10.0, Ra_max=1e7, ratio=1.15):
     return np.inf, complex(np.nan)
 
 
-def neutral_rayleigh(k, K=0.0, z_s=0.5, Pr=7.0, nz=33) -> tuple[float, float]:
+def neutral_rayleigh(k, K=0.0, z_s=0.5, Pr=7.0, nz=33, *, wall_lower=None, wall_upper=None) -> tuple[float, float]:
     """Smallest Rayleigh number at which wavenumber ``k`` goes unstable under feedback.
 
     Parameters
@@ -250,6 +340,8 @@ def neutral_rayleigh(k, K=0.0, z_s=0.5, Pr=7.0, nz=33) -> tuple[float, float]:
         Horizontal wavenumber in units of 1/d, > 0.
     K, z_s, Pr, nz
         As in :func:`proportional_threshold`.
+    wall_lower, wall_upper : (thickness, conductivity_ratio), optional
+        Finite walls (as :func:`feedback_system`).
 
     Returns
     -------
@@ -265,11 +357,11 @@ def neutral_rayleigh(k, K=0.0, z_s=0.5, Pr=7.0, nz=33) -> tuple[float, float]:
     z_s = _check_zs(z_s)
     Pr = _check_positive("Pr", Pr)
     nz = _check_nz(nz)
-    Ra, s = _first_crossing(*_pencil(Pr, k, K, z_s, nz))
+    Ra, s = _first_crossing(*_pencil(Pr, k, K, z_s, nz, _walls(wall_lower, wall_upper)))
     return Ra, (abs(s.imag) if np.isfinite(Ra) else np.nan)
 
 
-def critical_rayleigh(Pr=7.0, nz=33) -> tuple[float, float]:
+def critical_rayleigh(Pr=7.0, nz=33, *, wall_lower=None, wall_upper=None, k_bounds=(2.5, 4.0)) -> tuple[float, float]:
     """Critical Rayleigh number and wavenumber of the uncontrolled rigid-rigid layer.
 
     For each wavenumber the neutral Ra (``Re sigma = 0``) is found with Brent's method,
@@ -283,6 +375,12 @@ def critical_rayleigh(Pr=7.0, nz=33) -> tuple[float, float]:
         Prandtl number, > 0.
     nz : int, optional
         Chebyshev Gauss-Lobatto nodes in z, >= 9.
+    wall_lower, wall_upper : (thickness, conductivity_ratio), optional
+        Finite walls (as :func:`feedback_system`); ``Ra`` is then based on the fluid
+        layer's conduction temperature drop.
+    k_bounds : (float, float), optional
+        Interval searched for the minimum of the neutral curve (poorly conducting walls
+        move it towards k = 0).
 
     Returns
     -------
@@ -298,9 +396,13 @@ def critical_rayleigh(Pr=7.0, nz=33) -> tuple[float, float]:
     """
     Pr = _check_positive("Pr", Pr)
     nz = _check_nz(nz)
+    walls = _walls(wall_lower, wall_upper)
+    k_lo, k_hi = (float(v) for v in k_bounds)
+    if not 0.0 < k_lo < k_hi or not np.isfinite(k_hi):
+        raise ValueError(f"k_bounds must be 0 < k_lo < k_hi, got {k_bounds!r}")
 
     def neutral(k):
-        A0, A1 = _pencil(Pr, k, 0.0, 0.5, nz)
+        A0, A1 = _pencil(Pr, k, 0.0, 0.5, nz, walls)
 
         def f(Ra):
             return np.linalg.eigvals(A0 + Ra * A1).real.max()
@@ -310,7 +412,7 @@ def critical_rayleigh(Pr=7.0, nz=33) -> tuple[float, float]:
             lo, hi = hi, 2.0 * hi
         return brentq(f, lo, hi, xtol=1e-12, rtol=4 * np.finfo(float).eps, maxiter=200)
 
-    res = minimize_scalar(neutral, bounds=(2.5, 4.0), method="bounded", options={"xatol": 1e-7})
+    res = minimize_scalar(neutral, bounds=(k_lo, k_hi), method="bounded", options={"xatol": 1e-7})
     return float(res.fun), float(res.x)
 
 
@@ -434,38 +536,63 @@ def _check_k(k) -> float:
 class _Pieces:
     """The operators of one mode split by the boundary rows (shared by both models).
 
-    ``x = Z y + F g``: ``Z`` (2n, m) an orthonormal basis of the homogeneous constraint
+    ``x = Z y + F g``: ``Z`` (N, m) an orthonormal basis of the homogeneous constraint
     space ``{x : C x = 0}`` (so ``y = Z^T x``), ``F`` (2n, n_in) the nodal lift of the wall
     values ``g`` (unit theta at the wall node, zero elsewhere: ``C F`` is the unit vector of
     the wall's constraint row and ``Z^T F = 0``).  ``E`` selects the equation rows.
+
+    Finite walls (``fin = (wall_lower, wall_upper)``, see
+    :func:`~flowenvs.physics.rbc.wall_robin`): the theta rows of such a wall are Robin rows
+    whose right-hand side is ``g u`` (``u`` the outer-surface value), so ``G`` holds ``g``
+    at the row, and ``F`` is the lift supported on the two theta wall nodes with
+    ``C F = G`` (still ``E M F = 0``).  Then ``Z^T F != 0`` and the homogeneous part is
+    ``y = Z^T (x - F g)`` (``ZtF`` holds ``Z^T F``; ``None`` for isothermal walls).
+    Dynamic walls (three entries, see :func:`_system`) append their nodes to the state
+    (``N = 2n + wall nodes``); their inputs sit at the outer nodes, and the lift is built
+    the same way (``C F = G`` on the constrained temperature nodes).
     """
 
-    def __init__(self, Ra, Pr, k, nz, walls, heights):
+    def __init__(self, Ra, Pr, k, nz, walls, heights, fin=(None, None)):
         self.cheb = cheb = _grid(nz)
-        self.sys = wtheta_system(Ra, Pr, np.array([k * k]), cheb)
+        self.sys, in_rows = _system(Ra, Pr, k, nz, fin)
         n = cheb.n
         self.n = n
+        self.N = N = self.sys.M.shape[-1]  # 2 n, plus the nodes of dynamic walls
         con = self.sys.constraint[0]
         self.con = con
         self.E = ~con
         self.Z = scipy.linalg.null_space(self.sys.C[0][con])
-        rows = [n + (cheb.lower if w == "lower" else cheb.upper) for w in walls]
+        rows = [in_rows[0] if w == "lower" else in_rows[1] for w in walls]
         self.rows = rows
-        F = np.zeros((2 * n, len(rows)))
+        F = np.zeros((N, len(rows)))
         F[rows, range(len(rows))] = 1.0
+        G = F.copy()
+        self.ZtF = None
+        dynamic = any(w is not None and len(w) == 3 for w in fin)
+        if fin[0] is not None or fin[1] is not None:
+            if not dynamic:  # quasi-steady: the Robin row's right-hand side is g u
+                gains = [float(wall_robin(k, fin[0 if w == "lower" else 1])[2]) for w in walls]
+                G = F * np.array(gains)
+            # lift supported on the constrained temperature nodes (theta walls, wall nodes)
+            # with C F = G exactly: the Robin / flux rows couple those nodes
+            nodes = np.flatnonzero(con[n:]) + n
+            Csub = self.sys.C[0][np.ix_(nodes, nodes)]
+            F = np.zeros_like(G)
+            F[nodes] = np.linalg.solve(Csub, G[nodes])
+            self.ZtF = self.Z.T @ F
         self.F = F
-        # sensor rows acting on the full nodal vector [w | theta]
-        P = np.zeros((len(heights), 2 * n))
-        P[:, n:] = cheb.interpolation_matrix(heights)
+        # sensor rows acting on the full nodal vector [w | theta (| wall nodes)]
+        P = np.zeros((len(heights), N))
+        P[:, n:2 * n] = cheb.interpolation_matrix(heights)
         self.P = P
-        # theta energy  int_0^1 theta^2 dz  of the full nodal vector
-        Wt = np.zeros(2 * n)
-        Wt[n:] = cheb.weights
+        # theta energy  int_0^1 theta^2 dz  of the fluid
+        Wt = np.zeros(N)
+        Wt[n:2 * n] = cheb.weights
         self.W = np.diag(Wt)
         self.M = self.sys.M[0]
         self.L = self.sys.L[0]
         # boundary-value vectors g (2n, n_in): the values sit at the constraint rows
-        self.G = F.copy()
+        self.G = G
 
 
 @dataclass(frozen=True)
@@ -545,7 +672,8 @@ def _smooth_lift(n, walls, nz):
 
 
 def continuous_model(
-    Ra, Pr, k, nz=33, *, sensor_heights=(0.2, 0.5, 0.8), walls="lower", lift="node", tau=None
+    Ra, Pr, k, nz=33, *, sensor_heights=(0.2, 0.5, 0.8), walls="lower", lift="node", tau=None,
+    wall_lower=None, wall_upper=None,
 ) -> ContinuousModel:
     """Continuous-time state space of one wavenumber with the wall temperature as input.
 
@@ -595,6 +723,9 @@ def continuous_model(
     lift : "node" or "smooth"
     tau : float, optional
         Actuator time constant (diffusion times), > 0.
+    wall_lower, wall_upper : (thickness, conductivity_ratio), optional
+        Finite quasi-steady walls (:func:`~flowenvs.physics.rbc.wall_robin`); the inputs
+        are then the outer-surface temperatures.  Only with ``lift="node"``.
 
     Returns
     -------
@@ -610,7 +741,10 @@ def continuous_model(
         raise ValueError(f"lift must be 'node' or 'smooth', got {lift!r}")
     if tau is not None:
         tau = _check_positive("tau", tau)
-    p = _Pieces(Ra, Pr, k, nz, walls, heights)
+    fin = _walls(wall_lower, wall_upper)
+    if lift == "smooth" and fin != (None, None):
+        raise ValueError("lift='smooth' is not available with finite walls (use lift='node')")
+    p = _Pieces(Ra, Pr, k, nz, walls, heights, fin)
     E, Z = p.E, p.Z
     F = p.F if lift == "node" else _smooth_lift(p.n, walls, nz)
     EMZ = p.M[E] @ Z
@@ -710,6 +844,9 @@ class DiscreteModel:
     sensor_heights: tuple = ()
     walls: tuple = ()
     history: int = 1
+    wall_lower: tuple | None = None
+    wall_upper: tuple | None = None
+    actuator_lag: float | None = None
 
     @property
     def n_states(self) -> int:
@@ -718,6 +855,18 @@ class DiscreteModel:
     @property
     def n_homogeneous(self) -> int:
         return self.Z.shape[1]
+
+    def with_sensors(self, sensor_heights) -> "DiscreteModel":
+        """The same model with the sensor planes at ``sensor_heights`` (only ``C`` changes:
+        the outputs are theta of ``x^n = Z y^n + F g`` interpolated at the new heights)."""
+        heights = _check_heights(sensor_heights)
+        n = _grid(self.nz).n
+        P = _grid(self.nz).interpolation_matrix(heights)
+        m, q = self.n_homogeneous, self.F.shape[1]
+        C = np.zeros((len(heights), self.n_states))
+        C[:, :m] = P @ self.Z[n:2 * n]
+        C[:, self.history * m:] = P @ self.F[n:2 * n]
+        return replace(self, C=C, sensor_heights=heights)
 
     @property
     def control_dt(self) -> float:
@@ -740,7 +889,10 @@ class DiscreteModel:
         parts = []
         for lev in range(self.history):
             parts.append(self.Z.T @ x_hist[lev] if lev < len(x_hist) else np.zeros(m, dtype=x_hist[0].dtype))
-        parts.append(np.atleast_1d(np.asarray(g_prev)))
+        g = np.atleast_1d(np.asarray(g_prev))
+        if self.wall_lower is not None or self.wall_upper is not None:
+            parts[0] = parts[0] - self.Z.T @ (self.F @ g)  # y = Z^T (x - F g) (finite walls)
+        parts.append(g)
         return np.concatenate(parts)
 
     def simulate(self, u, s0=None, startup: bool = True):
@@ -771,7 +923,7 @@ def _step_full(p: _Pieces, sch, dt: float, history: int):
     rows, the stepper's own stacked inverse.
     """
     s = p.sys
-    n2 = 2 * p.n
+    n2 = p.N
     mask = s.equation_mask[0][:, None]
     T = np.zeros((n2, history * n2))
     if sch.kind == "multistep":
@@ -797,7 +949,7 @@ def _step_full(p: _Pieces, sch, dt: float, history: int):
 
 def _reduced_step(p: _Pieces, sch, dt: float, history: int):
     """One solver step on the reduced state ``[y^n, ..., y^{n-h+1}, g_prev]``."""
-    n2, m, q = 2 * p.n, p.Z.shape[1], p.F.shape[1]
+    n2, m, q = p.N, p.Z.shape[1], p.F.shape[1]
     T, G = _step_full(p, sch, dt, history)
     # boundary values of the older levels must not matter (they are not in the state)
     for lev in range(1, history):
@@ -811,7 +963,7 @@ def _reduced_step(p: _Pieces, sch, dt: float, history: int):
     for lev in range(history):
         S[:m, lev * m:(lev + 1) * m] = ZT @ T[:, lev * n2:(lev + 1) * n2] @ p.Z
     S[:m, history * m:] = ZT @ T[:, :n2] @ p.F  # g_prev enters through x^n
-    SB[:m] = ZT @ G
+    SB[:m] = ZT @ G if p.ZtF is None else ZT @ G - p.ZtF  # y = Z^T (x - F g)
     for lev in range(1, history):  # shift the history
         S[lev * m:(lev + 1) * m, (lev - 1) * m:lev * m] = np.eye(m)
     SB[history * m:] = np.eye(q)  # the held value becomes g_prev
@@ -820,7 +972,7 @@ def _reduced_step(p: _Pieces, sch, dt: float, history: int):
 
 def discrete_model(
     Ra, Pr, k, nz=33, dt=4e-4, scheme="sbdf2", control_interval=1, *,
-    sensor_heights=(0.2, 0.5, 0.8), walls="lower",
+    sensor_heights=(0.2, 0.5, 0.8), walls="lower", wall_lower=None, wall_upper=None, actuator_lag=None,
 ) -> DiscreteModel:
     """Discrete-time model of one wavenumber that matches the DNS to round-off.
 
@@ -850,6 +1002,18 @@ def discrete_model(
         Heights of the theta outputs, in (0, 1).
     walls : "lower", "upper" or both
         Actuated walls (one input each).
+    wall_lower, wall_upper : (thickness, conductivity_ratio), optional
+        Finite quasi-steady walls (:func:`~flowenvs.physics.rbc.wall_robin`), as the DNS
+        with ``RBCParams(wall_lower=..., wall_upper=...)``; the inputs are then the
+        outer-surface temperatures.
+    actuator_lag : float, optional
+        Time constant ``tau_d = 1 / omega_d`` (diffusion times, > 0) of a first-order
+        actuator, ``dtheta_w/dt = omega_d (theta_cmd - theta_w)``: the input is the command
+        ``theta_cmd`` (held over the interval) and the held-value state ``g`` becomes the
+        wall temperature ``theta_w``, updated exactly at every solver step before it,
+        ``theta_w <- e theta_w + (1 - e) theta_cmd``, ``e = exp(-dt / tau_d)``; the step
+        then imposes the updated ``theta_w`` at the new time level (no extra state: the
+        held value already is one).  ``None``: no lag.
 
     Returns
     -------
@@ -867,20 +1031,31 @@ def discrete_model(
     N = int(control_interval)
     heights = _check_heights(sensor_heights)
     walls = _check_walls(walls)
+    fin = _walls(wall_lower, wall_upper)
+    lag = None if actuator_lag is None else _check_positive("actuator_lag", actuator_lag)
     main = get_scheme(scheme)
     chain = [main]
     while getattr(chain[-1], "startup", None):
         chain.append(get_scheme(chain[-1].startup))
     depth = main.steps if main.kind == "multistep" else 1
     history = depth
-    p = _Pieces(Ra, Pr, k, nz, walls, heights)
+    p = _Pieces(Ra, Pr, k, nz, walls, heights, fin)
     steps = {}
+    q_in = len(walls)
+
+    def with_lag(S, SB):
+        """Fold the exact per-step lag update of the held value into the step map."""
+        e = float(np.exp(-dt / lag))
+        S = S.copy()
+        S[:, -q_in:] += e * SB
+        return S, (1.0 - e) * SB
 
     def step_for(avail):
         for sch in chain:
             if sch.kind == "rk" or sch.steps <= avail:
                 if sch.name not in steps:
-                    steps[sch.name] = _reduced_step(p, sch, dt, history)
+                    st = _reduced_step(p, sch, dt, history)
+                    steps[sch.name] = st if lag is None else with_lag(*st)
                 return steps[sch.name]
         raise RuntimeError("no scheme in the start-up chain fits")  # pragma: no cover
 
@@ -908,7 +1083,7 @@ def discrete_model(
     C = np.zeros((len(heights), steps_ns))
     C[:, :m] = p.P @ p.Z
     C[:, history * m:] = p.P @ p.F
-    T = np.zeros((2 * p.n, steps_ns))
+    T = np.zeros((p.N, steps_ns))
     T[:, :m] = p.Z
     T[:, history * m:] = p.F
     Q = T.T @ p.W @ T
@@ -916,4 +1091,5 @@ def discrete_model(
         A=A, B=B, C=C, A_start=tuple(A_start), B_start=tuple(B_start), Q_theta=Q, Z=p.Z, F=p.F,
         step_map=step_for(depth), Ra=Ra, Pr=Pr, k=k, nz=nz, dt=dt, scheme=main.name,
         control_interval=N, sensor_heights=heights, walls=walls, history=history,
+        wall_lower=fin[0], wall_upper=fin[1], actuator_lag=lag,
     )

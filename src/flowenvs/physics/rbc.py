@@ -23,6 +23,13 @@ form ``u x omega`` (velocity) and advective form (temperature) on the 3/2 grid.
 
 A 2D plant is the 3D plant with one spanwise mode; it has a specialised (cheaper)
 nonlinear term but shares operators, solvers and observables.
+
+Options (docs/robustness.md): finite walls (``RBCParams.wall_lower`` / ``wall_upper`` =
+``(thickness, k_wall / k_fluid)``), quasi-steady, i.e. an exact Robin row per Fourier mode
+at the fluid interface (:func:`wall_robin`), the actuator then setting the wall's outer
+surface; and an upper-wall temperature input (``RBCPlant.step(..., upper_hat=...)``,
+double-plane actuation).  The defaults (isothermal walls, no upper input) are the plant
+above, bit for bit.
 """
 
 from __future__ import annotations
@@ -34,7 +41,10 @@ import numpy as np
 from ..core import BlockStepper, BlockSystem, ChebyshevGrid, FourierGrid
 from ._checks import ParamChecker
 
-__all__ = ["RBCParams", "RBCPlant", "RollState", "steady_rolls", "wtheta_system", "RA_C", "K_C"]
+__all__ = [
+    "RBCParams", "RBCPlant", "RollState", "steady_rolls", "wtheta_system", "RA_C", "K_C",
+    "check_wall", "wall_robin", "conduction_profile",
+]
 
 RA_C = 1707.762
 """Critical Rayleigh number of the rigid-rigid layer (Chandrasekhar)."""
@@ -64,6 +74,15 @@ class RBCParams:
         Heights of the temperature sensor planes, each in (0, 1).
     dealias : float
         Padding factor of the nonlinear products (3/2 rule).
+    wall_lower, wall_upper : (float, float) or None
+        Finite walls (docs/robustness.md): ``(thickness, conductivity_ratio)`` of a solid
+        wall below z = 0 (above z = 1), thickness in d, conductivity ratio
+        ``k_wall / k_fluid``, both > 0.  The wall is quasi-steady (no heat capacity: an
+        exact Robin condition per Fourier mode at the fluid interface, see
+        :func:`wall_robin`); its outer surface carries the actuator temperature (lower
+        wall) or the upper-wall input (0 without one).  ``Ra`` and the temperature unit
+        stay those of the fluid layer's conduction drop.  ``None`` (default): isothermal
+        walls, the temperature imposed at the fluid boundary itself.
     """
 
     Ra: float = 1.0e4
@@ -77,6 +96,8 @@ class RBCParams:
     scheme: str = "sbdf2"
     sensor_heights: tuple = (0.2, 0.5, 0.8)
     dealias: float = 1.5
+    wall_lower: tuple | None = None
+    wall_upper: tuple | None = None
 
     def __post_init__(self):
         c = ParamChecker(self)
@@ -95,6 +116,16 @@ class RBCParams:
         object.__setattr__(self, "sensor_heights", tuple(float(h) for h in hs))
         if self.dealias < 1:
             bad(f"dealias must be >= 1, got {self.dealias}")
+        for name in ("wall_lower", "wall_upper"):
+            try:
+                object.__setattr__(self, name, check_wall(getattr(self, name), name))
+            except ValueError as e:
+                bad(str(e))
+
+    @property
+    def finite_walls(self) -> bool:
+        """Whether either wall has a finite thickness/conductivity."""
+        return self.wall_lower is not None or self.wall_upper is not None
 
     @property
     def ndim(self) -> int:
@@ -113,14 +144,103 @@ class RBCParams:
         return replace(self, **kw)
 
 
+# ----------------------------------------------------------------------------- walls
+def check_wall(wall, name="wall", dynamic=False):
+    """Validate a finite-wall spec: ``None`` or ``(thickness, conductivity_ratio)``, both
+    positive and finite (a quasi-steady wall).  With ``dynamic=True`` (the linear models)
+    also ``(thickness, conductivity_ratio, diffusivity_ratio)``: a wall with its own heat
+    equation, ``diffusivity_ratio = kappa_wall / kappa_fluid`` (thermal diffusivities).
+    Returns ``None`` or a tuple of floats."""
+    if wall is None:
+        return None
+    what = "(thickness, conductivity_ratio" + (")" if not dynamic else "[, diffusivity_ratio])")
+    try:
+        vals = tuple(float(v) for v in wall)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be None or {what}, got {wall!r}") from None
+    if len(vals) == 3 and not dynamic:
+        raise ValueError(
+            f"{name}: a dynamic wall (thickness, conductivity_ratio, diffusivity_ratio) is available in "
+            f"the linear models only; the DNS has quasi-steady walls (thickness, conductivity_ratio)"
+        )
+    if len(vals) not in (2, 3):
+        raise ValueError(f"{name} must be None or {what}, got {wall!r}")
+    if not all(np.isfinite(v) and v > 0 for v in vals):
+        raise ValueError(f"{name}: thickness and conductivity (and diffusivity) ratios must be positive and finite, got {wall!r}")
+    return vals
+
+
+def wall_robin(k, wall):
+    """Quasi-steady finite wall of one Fourier mode: ``(a, b, g)`` of the interface row
+
+        a theta(interface) -+ b dtheta/dz(interface) = g u     (- lower wall, + upper wall)
+
+    for a wall of thickness ``d`` and conductivity ratio ``kappa = k_wall / k_fluid`` whose
+    outer surface has the temperature perturbation ``u``.  The wall's steady heat equation
+    ``theta_w'' = k^2 theta_w``, with temperature and flux (``kappa theta_w' = theta'``)
+    continuous at the interface, gives ``theta -+ c theta' = u / cosh(k d)`` with
+    ``c = tanh(k d) / (kappa k)`` (``d / kappa`` at k = 0); multiplied by
+    ``kappa k coth(k d)`` this is ``kappa k coth(k d) theta -+ theta' = kappa k u / sinh(k d)``.
+    The row is scaled so that ``a + b = 1``: ``a = 1 / (1 + c)``, ``b = c / (1 + c)``,
+    ``g = a / cosh(k d)`` (bounded from the isothermal limit ``c -> 0``, ``(1, 0, 1)``, to
+    the insulating one ``c -> inf``, ``(0, 1, 0)``).  ``wall=None`` gives ``(1, 0, 1)``.
+    ``k`` may be an array.
+    """
+    k = np.asarray(k, dtype=float)
+    if wall is None:
+        return np.ones_like(k), np.zeros_like(k), np.ones_like(k)
+    d, kappa = wall[0], wall[1]
+    kd = k * d
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        c = np.where(kd > 1e-8, np.tanh(kd) / np.where(k > 0, kappa * k, 1.0), d / kappa)
+        sech = np.where(kd < 700.0, 1.0 / np.cosh(np.minimum(kd, 700.0)), 0.0)
+    a = 1.0 / (1.0 + c)
+    return a, c * a, a * sech
+
+
+def conduction_profile(z, wall_lower=None, wall_upper=None):
+    """Conduction temperature ``T(z)`` in units of the *overall* difference between the
+    outer wall surfaces (lower surface at 1, upper at 0), on ``z`` in units of the fluid
+    depth d (fluid 0 < z < 1, lower wall -d_l < z < 0, upper wall 1 < z < 1 + d_u).
+
+    Flux continuity makes the profile piecewise linear with slopes in the ratio
+    ``1 / kappa`` in the walls; the fluid's share of the drop is
+    ``f = 1 / (1 + d_l / kappa_l + d_u / kappa_u)``, so the Rayleigh number based on the
+    overall difference is ``Ra / f`` for the fluid-based ``Ra`` of :class:`RBCParams`.
+    Returns ``(T, f)``.
+    """
+    z = np.asarray(z, dtype=float)
+    rl = 0.0 if wall_lower is None else wall_lower[0] / wall_lower[1]
+    ru = 0.0 if wall_upper is None else wall_upper[0] / wall_upper[1]
+    f = 1.0 / (1.0 + rl + ru)
+    kl = np.inf if wall_lower is None else wall_lower[1]
+    ku = np.inf if wall_upper is None else wall_upper[1]
+    T_top_fluid = ru * f  # temperature at z = 1 (fluid side of the upper interface)
+    # piecewise linear: gradient -f in the fluid, -f / kappa in the walls
+    T = np.empty_like(z)
+    lo, up = z < 0, z > 1
+    fl = ~lo & ~up
+    T[fl] = T_top_fluid + f * (1.0 - z[fl])
+    T[lo] = (T_top_fluid + f) - (f / kl) * z[lo]
+    T[up] = T_top_fluid - (f / ku) * (z[up] - 1.0)
+    return T, f
+
+
 # ----------------------------------------------------------------------------- operators
-def wtheta_system(Ra: float, Pr: float, k2: np.ndarray, cheb: ChebyshevGrid) -> BlockSystem:
+def wtheta_system(
+    Ra: float, Pr: float, k2: np.ndarray, cheb: ChebyshevGrid, wall_lower=None, wall_upper=None
+) -> BlockSystem:
     """Per-wavenumber (w, theta) operators of the linearised conduction state.
 
     ``k2``: squared horizontal wavenumbers, shape ``(m,)``; a zero entry is the mean
     mode (U, Theta).  The unknown vector of each mode is ``[w(z_j), theta(z_j)]``; the
     constraint rows are w = dw/dz = 0 at both walls (U = 0 for the mean mode) and
     theta at both walls.  The theta value at the lower wall is the actuator input.
+
+    With a finite wall (``wall_lower`` / ``wall_upper`` = ``(thickness, conductivity_ratio)``)
+    that wall's theta row is the quasi-steady Robin row of :func:`wall_robin`,
+    ``a theta -+ b dtheta/dz``; its right-hand side is ``g u`` with ``u`` the outer-surface
+    value (the plant multiplies the wall input by ``g``).  ``None``: ``theta`` itself.
     """
     n = cheb.n
     k2 = np.atleast_1d(np.asarray(k2, dtype=float))
@@ -150,6 +270,14 @@ def wtheta_system(Ra: float, Pr: float, k2: np.ndarray, cheb: ChebyshevGrid) -> 
         L[i, n:, n:] = lap
         C[i, lo, lo] = C[i, up, up] = 1.0
         C[i, n + lo, n + lo] = C[i, n + up, n + up] = 1.0
+        if wall_lower is not None:
+            a, b, _ = wall_robin(np.sqrt(q), wall_lower)
+            C[i, n + lo, n:] = -float(b) * D[lo]
+            C[i, n + lo, n + lo] += float(a)
+        if wall_upper is not None:
+            a, b, _ = wall_robin(np.sqrt(q), wall_upper)
+            C[i, n + up, n:] = float(b) * D[up]
+            C[i, n + up, n + up] += float(a)
         con[i, list(rows_w)] = True
         con[i, [n + lo, n + up]] = True
     return BlockSystem(M=M, L=L, C=C, constraint=con)
@@ -222,8 +350,12 @@ class RBCPlant:
         self._active = f.active.reshape(-1)[:, None].astype(float)
         if p.ndim == 3:
             self._ky_mirror = (-np.arange(p.ny)) % p.ny  # index of -ky
-        self.sys_wt = wtheta_system(p.Ra, p.Pr, k2, c)
+        self.sys_wt = wtheta_system(p.Ra, p.Pr, k2, c, p.wall_lower, p.wall_upper)
         self.sys_wt.mass_fn = self._mass_wt
+        # finite walls: the outer-surface value u enters the interface row as g(k) u
+        kk = np.sqrt(k2)
+        self._gain_lo = None if p.wall_lower is None else wall_robin(kk, p.wall_lower)[2]
+        self._gain_up = None if p.wall_upper is None else wall_robin(kk, p.wall_upper)[2]
         systems = [self.sys_wt]
         if p.ndim == 3:
             self.sys_eta = eta_system(p.Pr, k2, c)
@@ -251,6 +383,7 @@ class RBCPlant:
             self.Y = None
         self.t = np.zeros(B)
         self.wall = np.zeros((B, m), dtype=complex)
+        self.wall_upper = np.zeros((B, m), dtype=complex)
         self._last = (None, None)
         self.stepper.reset_history()
 
@@ -261,6 +394,7 @@ class RBCPlant:
             self.Y[b] = 0.0 if Y is None else Y
         self.t[b] = 0.0
         self.wall[b] = 0.0
+        self.wall_upper[b] = 0.0
         self._last = (None, None)
         self.stepper.reset_history(b)
 
@@ -285,12 +419,15 @@ class RBCPlant:
         X = self.X.copy()
         X[:, :, n:] /= r
         X[:, 0, n:] -= (1.0 - 1.0 / r) * (1.0 - z)
-        # the walls hold their imposed values: theta(1) = 0, theta(0) = actuator
-        X[:, 0, n + self.cheb.upper] = 0.0
-        X[:, :, n + self.cheb.lower] = self.wall
+        # isothermal walls hold their imposed values: theta(1) = upper input (0 unless
+        # actuated), theta(0) = actuator; a finite wall's Robin row is imposed by the next step
+        if new.wall_upper is None:
+            X[:, :, n + self.cheb.upper] = self.wall_upper
+        if new.wall_lower is None:
+            X[:, :, n + self.cheb.lower] = self.wall
         self.params = new
         k2 = self.fourier.K2.reshape(-1)
-        self.sys_wt = wtheta_system(new.Ra, new.Pr, k2, self.cheb)
+        self.sys_wt = wtheta_system(new.Ra, new.Pr, k2, self.cheb, new.wall_lower, new.wall_upper)
         self.sys_wt.mass_fn = self._mass_wt
         systems = [self.sys_wt] + ([self.sys_eta] if new.ndim == 3 else [])
         self.stepper = BlockStepper(systems, self._explicit, new.dt, new.scheme)
@@ -311,19 +448,35 @@ class RBCPlant:
         return a.reshape(a.shape[:1] + (self.n_modes,) + a.shape[1 + len(self.mode_shape):])
 
     # ------------------------------------------------------------------ stepping
-    def step(self, wall_hat=None, nsteps: int = 1):
-        """Advance ``nsteps`` solver steps with the lower-wall temperature held.
+    def step(self, wall_hat=None, nsteps: int = 1, upper_hat=None):
+        """Advance ``nsteps`` solver steps with the wall temperatures held.
 
-        ``wall_hat``: Fourier coefficients of theta_c, shape ``(B, *mode_shape)``
-        (see :meth:`wall_from_values`); ``None`` keeps the previous value.
+        ``wall_hat``: Fourier coefficients of theta_c (the lower-wall actuator), shape
+        ``(B, *mode_shape)`` (see :meth:`wall_from_values`); ``None`` keeps the previous
+        value.  ``upper_hat``: the same for an upper-wall actuator (double-plane
+        actuation; the upper-wall temperature perturbation, default 0 forever); ``None``
+        keeps the previous value.  With a finite wall (``RBCParams.wall_lower`` /
+        ``wall_upper``) the value is that of the wall's outer surface.
         """
         if wall_hat is not None:
             w = np.asarray(wall_hat, dtype=complex).reshape(self.batch, self.n_modes)
             if not np.all(np.isfinite(w)):
                 raise ValueError("wall temperature must be finite")
             self.wall = w * self._active[:, 0]
+        if upper_hat is not None:
+            w = np.asarray(upper_hat, dtype=complex).reshape(self.batch, self.n_modes)
+            if not np.all(np.isfinite(w)):
+                raise ValueError("upper_hat: wall temperature must be finite")
+            self.wall_upper = w * self._active[:, 0]
         n = self.nz
-        self._bc[:, :, n + self.cheb.lower] = self.wall
+        if self._gain_lo is None:
+            self._bc[:, :, n + self.cheb.lower] = self.wall
+        else:
+            self._bc[:, :, n + self.cheb.lower] = self.wall * self._gain_lo
+        if self._gain_up is None:
+            self._bc[:, :, n + self.cheb.upper] = self.wall_upper
+        else:
+            self._bc[:, :, n + self.cheb.upper] = self.wall_upper * self._gain_up
         bc = [self._bc] if self.Y is None else [self._bc, None]
         for _ in range(int(nsteps)):
             states = [self.X] if self.Y is None else [self.X, self.Y]
@@ -696,6 +849,8 @@ def steady_rolls(
     t_max: float = 200.0,
     dt: float | None = None,
     progress: bool = False,
+    wall_lower=None,
+    wall_upper=None,
 ) -> RollState:
     """Converged steady 2D convection rolls of wavenumber ``alpha`` (no control).
 
@@ -716,6 +871,8 @@ def steady_rolls(
         Convergence threshold on ``|dX/dt| / |X|``.
     t_max : float
         Give up (RuntimeError) after this many diffusion times.
+    wall_lower, wall_upper : (thickness, conductivity_ratio), optional
+        Finite walls (as :class:`RBCParams`); default isothermal.
 
     Returns
     -------
@@ -725,10 +882,14 @@ def steady_rolls(
     nz = 33 if nz is None else int(nz)
     nx = 32 if nx is None else int(nx)
     key = (float(Ra), float(Pr), float(alpha), nz, nx, float(tol))
+    wall_lower, wall_upper = check_wall(wall_lower, "wall_lower"), check_wall(wall_upper, "wall_upper")
+    if wall_lower is not None or wall_upper is not None:
+        key = key + (wall_lower, wall_upper)
     if key in _ROLL_CACHE:
         return _ROLL_CACHE[key]
     dt = _default_dt(Ra) if dt is None else float(dt)
-    plant = RBCPlant(RBCParams(Ra=Ra, Pr=Pr, alpha_x=alpha, nx=nx, nz=nz, dt=dt, scheme="sbdf2"))
+    plant = RBCPlant(RBCParams(Ra=Ra, Pr=Pr, alpha_x=alpha, nx=nx, nz=nz, dt=dt, scheme="sbdf2",
+                               wall_lower=wall_lower, wall_upper=wall_upper))
     n = plant.nz
     X = np.zeros((1, plant.n_modes, 2 * n), dtype=complex)
     z = plant.cheb.z
