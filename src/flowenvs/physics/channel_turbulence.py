@@ -42,6 +42,13 @@ __all__ = [
     "seeded_start",
     "interpolate_state",
     "Diverged",
+    "collect_snapshots",
+    "save_snapshots",
+    "Snapshots",
+    "START_AMPLITUDE",
+    "turbulent_states",
+    "states_cache_path",
+    "SHIPPED_STATES",
 ]
 
 U_BULK = FLUX / 2.0
@@ -140,6 +147,7 @@ class SpinUp:
     fik: np.ndarray                    # (S, B) FIK drag of the instantaneous state
     energy: np.ndarray                 # (S, B) perturbation kinetic energy
     cfl: np.ndarray                    # (S, B)
+    p_input: np.ndarray                # (S, B) actuation power (zeros without control)
     stats_from: float
     n_stats: int
     profiles: dict = field(default_factory=dict)  # time means over t >= stats_from, (B, ny)
@@ -156,7 +164,7 @@ class SpinUp:
         return self.drag[self.window(t0, t1)].mean(axis=0)
 
 
-_SERIES = ("t", "drag", "fik", "energy", "cfl")
+_SERIES = ("t", "drag", "fik", "energy", "cfl", "p_input")
 _PROFILES = ("U", "uu", "vv", "ww", "uv")
 
 
@@ -172,6 +180,8 @@ def spin_up(
     stats_from: float | None = None,
     progress: bool = True,
     desc: str | None = None,
+    control=None,
+    from_current: bool = False,
 ) -> SpinUp:
     """Advance ``plant`` without control to time ``t_end`` (h / U_c) and collect statistics.
 
@@ -183,6 +193,14 @@ def spin_up(
     energy, CFL; from ``stats_from`` on (default ``t_end / 2``) also the mean velocity
     and fluctuation profiles.  Raises :class:`Diverged` (the last checkpoint is kept) if
     the state stops being finite.  A tqdm bar shows the simulated time and the time left.
+
+    ``from_current=True`` starts a fresh run from the plant's current state (time
+    included) instead of a seeded perturbation.
+
+    ``control`` (optional): a callable ``control(plant) -> wall_hat`` (the argument of
+    :meth:`ChannelPlant.step`, or ``None`` to keep the wall values) called before every
+    solver step, for an open-loop forcing such as a travelling wave; the actuation power
+    is then sampled too (series ``p_input``).
     """
     p = plant.params
     if p.ndim != 3:
@@ -199,6 +217,8 @@ def spin_up(
         meta, arrays = load_state(checkpoint, plant)
         for k in _SERIES:
             series[k] = list(arrays[k]) if k in arrays else []
+        if not series["p_input"]:  # a checkpoint written before the series existed
+            series["p_input"] = [np.zeros(plant.batch)] * len(series["t"])
         for k in _PROFILES:
             if "sum_" + k in arrays:
                 sums[k] = np.array(arrays["sum_" + k])
@@ -207,7 +227,7 @@ def spin_up(
             raise ValueError(f"checkpoint {checkpoint} accumulated statistics from t={meta['stats_from']}, "
                              f"not {stats_from}")
         resumed = True
-    else:
+    elif not from_current:
         plant.reset(*seeded_start(plant, seed, amplitude))
 
     def save():
@@ -224,6 +244,7 @@ def spin_up(
         series["fik"].append(plant.fik_drag())
         series["energy"].append(plant.kinetic_energy())
         series["cfl"].append(plant.cfl())
+        series["p_input"].append(plant.actuation_power() if control is not None else np.zeros(plant.batch))
 
     if not resumed:
         record()
@@ -239,7 +260,11 @@ def spin_up(
     try:
         while plant.t[0] < t_end - 0.5 * p.dt:
             n = min(nsample, int(round((t_end - plant.t[0]) / p.dt)))
-            plant.step(nsteps=n)
+            if control is None:
+                plant.step(nsteps=n)
+            else:
+                for _ in range(n):
+                    plant.step(control(plant))
             if not plant.is_finite().all():
                 raise Diverged(f"the channel diverged at t={plant.t[0]:.2f} (Re={p.Re}, grid {p.nx}x{p.ny}x{p.nz}, "
                                f"dt={p.dt}); the last checkpoint is kept")
@@ -263,5 +288,195 @@ def spin_up(
     prof = {k: v / max(n_stats, 1) for k, v in sums.items()} if n_stats else {}
     return SpinUp(params=p, t=np.asarray(series["t"]), drag=np.asarray(series["drag"]),
                   fik=np.asarray(series["fik"]), energy=np.asarray(series["energy"]),
-                  cfl=np.asarray(series["cfl"]), stats_from=stats_from, n_stats=n_stats,
+                  cfl=np.asarray(series["cfl"]), p_input=np.asarray(series["p_input"]),
+                  stats_from=stats_from, n_stats=n_stats,
                   profiles=prof, y=plant.y.copy(), wall_s=time.perf_counter() - wall0)
+
+
+# ----------------------------------------------------------------------------- snapshots
+SNAPSHOT_FORMAT = 1
+
+
+def collect_snapshots(plant: ChannelPlant, n: int, spacing: float, progress: bool = True) -> tuple[list, np.ndarray]:
+    """Step ``plant`` (member 0, no control) and keep ``n`` states ``(V, E)`` ``spacing``
+    apart in time (the first one is the current state).  Returns the states and the drag
+    sampled every ``spacing / 100`` on the way (its mean is the uncontrolled drag)."""
+    p = plant.params
+    nsteps = max(1, int(round(spacing / p.dt)))
+    chunk = max(1, nsteps // 100)
+    drag = [float(plant.drag()[0])]
+    out = [(plant.V[0].copy(), plant.E[0].copy())]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n - 1, desc="snapshots", leave=False)
+    try:
+        for _ in range(n - 1):
+            done = 0
+            while done < nsteps:
+                k = min(chunk, nsteps - done)
+                plant.step(nsteps=k)
+                done += k
+                drag.append(float(plant.drag()[0]))
+            if not plant.is_finite().all():
+                raise Diverged(f"the channel diverged at t={plant.t[0]:.2f} while collecting snapshots")
+            out.append((plant.V[0].copy(), plant.E[0].copy()))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return out, np.asarray(drag)
+
+
+def save_snapshots(path, params: ChannelParams, states: list, **meta) -> Path:
+    """Write states ``[(V, E), ...]`` of one box compactly (complex64) with their parameters."""
+    import json
+    from dataclasses import asdict
+
+    from .. import __version__
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    V = np.stack([s[0] for s in states]).astype(np.complex64)
+    E = np.stack([s[1] for s in states]).astype(np.complex64)
+    info = {"format": SNAPSHOT_FORMAT, "params": asdict(params), "package_version": __version__, **meta}
+    np.savez_compressed(path, V=V, E=E, meta=np.array(json.dumps(info, default=float)))
+    return path
+
+
+class Snapshots:
+    """Turbulent states of one box, loaded from :func:`save_snapshots` files.
+
+    :meth:`start` turns a seeded generator into an initial state: one of the stored
+    snapshots, shifted by a random distance in x and in z and reflected at random in z
+    and across the mid-plane (y -> -y): all symmetries of the uncontrolled channel, so
+    every start is as turbulent as the snapshot, and different seeds give different
+    flows.  The state is restored to double precision with the wall conditions and the
+    zero flux of the mean modes imposed exactly.
+    """
+
+    def __init__(self, path):
+        import json
+
+        self.path = Path(path)
+        try:
+            with np.load(self.path, allow_pickle=False) as z:
+                self.meta = json.loads(str(z["meta"]))
+                self.V = z["V"].astype(complex)
+                self.E = z["E"].astype(complex)
+        except (OSError, KeyError, ValueError) as e:
+            raise ValueError(f"{self.path}: not a readable snapshot file ({e})") from e
+        if self.meta.get("format") != SNAPSHOT_FORMAT:
+            raise ValueError(f"{self.path}: snapshot format {self.meta.get('format')}, this version reads "
+                             f"{SNAPSHOT_FORMAT}")
+        self.params = ChannelParams(**self.meta["params"])
+        self.mean_drag = float(self.meta["mean_drag"]) if "mean_drag" in self.meta else None
+        """Time-mean drag D of the uncontrolled run the snapshots come from."""
+
+    def __len__(self):
+        return self.V.shape[0]
+
+    def check(self, params: ChannelParams, ignore=("dt", "scheme", "walls")) -> None:
+        """Raise ``ValueError`` unless ``params`` match the snapshots' box, Re and grid (the
+        time step, scheme and actuated walls may differ: they do not change the state)."""
+        mine = self.meta["params"]
+        diffs = [f"{k}: snapshots {mine[k]!r}, plant {getattr(params, k)!r}"
+                 for k in mine if k not in ignore and mine[k] != getattr(params, k)]
+        if diffs:
+            raise ValueError(f"{self.path} holds states of another channel: " + "; ".join(diffs))
+
+    def start(self, plant: ChannelPlant, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """One seeded initial state ``(V, E)`` (each ``(modes, ny)``) for ``plant``."""
+        self.check(plant.params)
+        i = int(rng.integers(len(self)))
+        V, E = self.V[i].copy(), self.E[i].copy()
+        p = plant.params
+        sx, sz = rng.uniform(0, p.Lx), rng.uniform(0, p.Lz)
+        flip_z, flip_y = bool(rng.integers(2)), bool(rng.integers(2))
+        nz, nkx = plant.mode_shape
+        if flip_z:  # (u, v, w)(x, y, z) -> (u, v, -w)(x, y, -z): kz -> -kz, eta -> -eta, W' -> -W'
+            jz = (-np.arange(nz)) % nz
+            V = V.reshape(nz, nkx, -1)[jz].reshape(V.shape)
+            E = -E.reshape(nz, nkx, -1)[jz].reshape(E.shape)
+        if flip_y:  # mirror about y = 0: v -> -v(-y), eta -> eta(-y), U', W' even
+            V = -V[:, ::-1]
+            V[0] = -V[0]
+            E = E[:, ::-1].copy()
+        phase = np.exp(1j * (plant.kx * sx + plant.kz * sz))[:, None]
+        V = V * phase
+        E = E * phase
+        lo, up = plant.cheb.lower, plant.cheb.upper
+        for a in (V, E):
+            a[:, [lo, up]] = 0.0
+            a[0] = a[0].real
+            a[0] -= 0.75 * plant.cheb.integrate(a[0].real) * (1 - plant.y**2)
+        return V, E
+
+
+# ----------------------------------------------------------------------------- states on disk
+_DATA = Path(__file__).resolve().parent.parent / "data"
+SHIPPED_STATES = {"minimal": _DATA / "channel_minimal_states.npz"}
+"""Snapshot files shipped with the package, per box (the default grid of the box only)."""
+
+SPIN_UP_TIME = 300.0
+"""Simulated time (h/U_c) of the spin-up that :func:`turbulent_states` runs before it keeps
+snapshots (the start-up transient of both boxes is over by t = 150)."""
+
+
+def _states_spec(params: ChannelParams) -> dict:
+    from dataclasses import asdict
+
+    d = asdict(params)
+    for k in ("dt", "scheme", "walls"):
+        d.pop(k)
+    return d
+
+
+def states_cache_path(params: ChannelParams, create: bool = False) -> Path:
+    """Where :func:`turbulent_states` keeps the snapshots of ``params`` in the user's cache."""
+    from ..cache import cache_path
+
+    return cache_path("channel-states", _states_spec(params), create=create)
+
+
+def turbulent_states(params: ChannelParams, *, build: bool = False, n: int = 6, spacing: float = 50.0,
+                     progress: bool = True) -> Snapshots:
+    """Turbulent snapshots for a channel with ``params`` (box, Re and grid).
+
+    Looked up in the files shipped with the package (the minimal box on its default grid),
+    then in the user's cache (:func:`states_cache_path`).  If neither has them, ``build=True``
+    runs a seeded spin-up (:data:`SPIN_UP_TIME`, checkpointed in the cache folder, so an
+    interrupted build resumes) and keeps ``n`` snapshots ``spacing`` apart; otherwise a
+    ``FileNotFoundError`` names the command that builds them (``flowenvs prepare``).  A
+    cached file written for other parameters or by another format is refused.
+    """
+    for path in list(SHIPPED_STATES.values()) + [states_cache_path(params)]:
+        if path.exists():
+            snap = Snapshots(path)
+            try:
+                snap.check(params)
+            except ValueError:
+                if path.parent == _DATA:
+                    continue
+                raise
+            return snap
+    target = states_cache_path(params, create=True)
+    if not build:
+        raise FileNotFoundError(
+            f"no turbulent states for this channel (Re={params.Re:g}, box {params.Lx:.3g} x 2 x {params.Lz:.3g}, "
+            f"grid {params.nx}x{params.ny}x{params.nz}); build them once with "
+            f"`flowenvs prepare ChannelTurbulent-v0 --kw ...` (they go to {target})")
+    box = next((b for b, kw in BOXES.items() if kw["alpha"] == params.alpha and kw["beta"] == params.beta), None)
+    amp = START_AMPLITUDE.get(box, 0.05)
+    ck = target.with_suffix(".spinup.npz")
+    plant = ChannelPlant(params.replace(walls="both"))
+    spin_up(plant, SPIN_UP_TIME, amplitude=amp, checkpoint=ck, stats_from=SPIN_UP_TIME, progress=progress,
+            desc=f"turbulent spin-up {params.nx}x{params.ny}x{params.nz}")
+    states, drag = collect_snapshots(plant, n, spacing, progress=progress)
+    save_snapshots(target, params, states, t=[SPIN_UP_TIME + i * spacing for i in range(n)],
+                   built_by="turbulent_states", mean_drag=float(drag.mean()),
+                   mean_drag_window=[SPIN_UP_TIME, SPIN_UP_TIME + (n - 1) * spacing])
+    ck.unlink(missing_ok=True)
+    return Snapshots(target)
