@@ -130,7 +130,7 @@ def main(argv=None):
         )
     (out / "bench.md").write_text("\n".join(lines) + "\n")
     with open(out / "bench.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]), extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
     print("\n" + "\n".join(lines))
@@ -138,13 +138,19 @@ def main(argv=None):
 
 
 def bench_channel(batches, repeats):
-    """Channel plant rows (2D 32 x 65, 3D 64 x 65 x 64), if the plant exists."""
+    """Channel plant rows: 2D 32 x 65 and the 3D grids (minimal box 16 x 65 x 16, 32 x 65 x 32,
+    48 x 65 x 48 and the report's 64 x 97 x 64), each step against the cost of its transforms
+    (6 padded inverse + 3 forward 2-direction transforms of the rotational nonlinear term) and
+    of its two implicit solves (v and eta, :class:`~flowenvs.core.imex.SymmetricSolver`)."""
     from flowenvs.physics import channel
 
     rows = []
     for name, grid, cfg in (
         ("Channel 2D", "32 x 65", dict(nx=32, ny=65)),
-        ("Channel 3D", "64 x 65 x 64", dict(nx=64, ny=65, nz=64, beta=1.5)),
+        ("Channel 3D", "16 x 65 x 16", dict(nx=16, ny=65, nz=16, alpha=2.353, beta=7.854, Re=4200.0)),
+        ("Channel 3D", "32 x 65 x 32", dict(nx=32, ny=65, nz=32, beta=1.5)),
+        ("Channel 3D", "48 x 65 x 48", dict(nx=48, ny=65, nz=48, beta=1.5)),
+        ("Channel 3D", "64 x 97 x 64", dict(nx=64, ny=97, nz=64, beta=1.5)),
     ):
         for B in batches:
             if "3D" in name and B > 8:
@@ -154,13 +160,57 @@ def bench_channel(batches, repeats):
             except Exception as e:
                 print(f"  {name}: {e}")
                 break
-            n_inner = max(2, int(100 / (B * (1 if "2D" in name else 30))))
+            V, E = plant.random_perturbation(np.random.default_rng(0), 0.05)
+            plant.reset(V, E)
+            plant.step(nsteps=2)
+            cost = plant.n_modes * plant.ny * B
+            n_inner = max(2, int(2e6 / cost))
             t = median_time(lambda: plant.step(nsteps=1), n_inner, repeats)
+            t_fft = t_solve = float("nan")
+            if plant.E is not None:
+                f = plant.fourier
+                b6, b3 = f.buffers2((B, 6), plant.ny), f.buffers2((B, 3), plant.ny)
+                H = np.zeros_like(b3["phys"])
+                out = np.zeros((B, 3) + tuple(plant.mode_shape) + (plant.ny,), dtype=complex)
+                t_fft = median_time(lambda: (f.to_physical2_into(b6), f.to_spectral2_into(b3, H, out)), n_inner, repeats)
+                sch = plant.stepper.scheme
+                solvers = [s.solver(sch.a[0], plant.params.dt * sch.b[0]) for s in plant.stepper.systems]
+                x = plant.V.copy()
+                t_solve = median_time(lambda: [S(x) for S in solvers], n_inner, repeats)
             rows.append(dict(plant=name, grid=grid, batch=B, us_per_step=t * 1e6, us_per_plant_step=t * 1e6 / B,
-                             fft_us=float("nan"), ratio_to_fft=float("nan"), env_steps_per_s=float("nan")))
-            print(f"{name} {grid} N={B}: {t * 1e6:.0f} us/step, {t * 1e6 / B:.0f} us/plant-step", flush=True)
+                             fft_us=t_fft * 1e6, ratio_to_fft=t / t_fft, env_steps_per_s=float("nan"),
+                             solve_us=t_solve * 1e6))
+            print(f"{name} {grid} N={B}: {t * 1e3:.1f} ms/step, {t * 1e3 / B:.1f} ms/plant-step; transforms "
+                  f"{t_fft * 1e3:.1f} ms, solves {t_solve * 1e3:.1f} ms, rest {(t - t_fft - t_solve) * 1e3:.1f} ms",
+                  flush=True)
     return rows
 
 
+def channel_main(argv=None):
+    """``python scripts/bench_speed.py --channel``: the channel rows alone."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--channel", action="store_true")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--batches", type=int, nargs="+", default=[1])
+    ap.add_argument("--out", default="results/bench")
+    args = ap.parse_args(argv)
+    rows = bench_channel(tuple(args.batches), args.repeats)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["| plant | grid | N | ms / step | transforms ms | solves ms | rest ms | step / transforms |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        t, tf, ts = r["us_per_step"] / 1e3, r["fft_us"] / 1e3, r["solve_us"] / 1e3
+        lines.append(f"| {r['plant']} | {r['grid']} | {r['batch']} | {t:.1f} | {tf:.1f} | {ts:.1f} | "
+                     f"{t - tf - ts:.1f} | {r['ratio_to_fft']:.2f} |")
+    (out / "bench_channel.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if "--channel" in sys.argv:
+        channel_main()
+    else:
+        main()

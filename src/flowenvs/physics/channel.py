@@ -440,7 +440,11 @@ class ChannelPlant:
 
     def _mass_v(self, x):
         """``lap v = D^2 v - k^2 v`` per mode (``U'`` itself in the mean mode)."""
-        out = _rmul(x, self._D2T)
+        last = getattr(self, "_last_D2", None)
+        # D^2 v was just computed for the nonlinear term of this very array (not a copy:
+        # the stepper evaluates the explicit terms, then the mass, of the same state)
+        out = last[1].copy() if last is not None and last[0] is x else _rmul(x, self._D2T)
+        self._last_D2 = None
         out -= self._k2 * x
         out[:, 0] = x[:, 0]
         return out
@@ -464,6 +468,7 @@ class ChannelPlant:
         self.t = np.zeros(B)
         self.wall = np.zeros((B, 2, m), dtype=complex)
         self.stepper.reset_history()
+        self._last_D2 = None
 
     def set_member(self, b, V, E=None):
         """Replace the state of batch member(s) ``b`` (time and wall values reset)."""
@@ -473,6 +478,7 @@ class ChannelPlant:
         self.t[b] = 0.0
         self.wall[b] = 0.0
         self.stepper.reset_history(b)
+        self._last_D2 = None  # V changed in place
 
     def get_state(self) -> dict:
         """Everything the next steps depend on, as arrays: ``V``, ``E`` (3D), ``t``, ``wall``
@@ -500,6 +506,7 @@ class ChannelPlant:
             raise ValueError(f"t must have shape {(B,)}, got {t.shape}")
         self.t = t
         self.wall = self._check(state["wall"], (B, 2, m))
+        self._last_D2 = None
         self.stepper.set_history_state({k[8:]: v for k, v in state.items() if k.startswith("stepper/")})
 
     def _check(self, a, shape):
@@ -661,7 +668,7 @@ class ChannelPlant:
             u[:, 0] = V[:, 0]
             Du[:, 0] = Dv[:, 0]
             om_z = ia * v - Du
-            return dict(u=u, v=v, Du=Du, om_z=om_z)
+            return dict(u=u, v=v, Du=Du, om_z=om_z, D2v=D2v)
         Deta = _rmul(E, self._DT)
         u = ik2 * (ia * Dv - ib * E)
         w = ik2 * (ib * Dv + ia * E)
@@ -675,7 +682,7 @@ class ChannelPlant:
         eta[:, 0] = 0.0
         om_x = Dw - ib * v
         om_z = ia * v - Du
-        return dict(u=u, v=v, w=w, Du=Du, Dw=Dw, om_x=om_x, om_y=eta, om_z=om_z)
+        return dict(u=u, v=v, w=w, Du=Du, Dw=Dw, om_x=om_x, om_y=eta, om_z=om_z, D2v=D2v)
 
     def _explicit(self, states, t):
         V = states[0]
@@ -687,6 +694,8 @@ class ChannelPlant:
             Ne[:, 0] = 0.0
             return [np.zeros_like(V), Ne]
         q = self._fields(V, E)
+        # the stepper's mass product of this very state (next) reuses D^2 v
+        self._last_D2 = (V, q["D2v"])
         f = self.fourier
         B, m, n = V.shape
         ia, ib = self._ia, self._ib
