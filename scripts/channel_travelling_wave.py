@@ -13,7 +13,10 @@ The uncontrolled reference ``D_ref`` is the time-mean drag in the same run folde
 Fig. 7), the time-mean stress profiles over the second half (viscous ``U'/Re``, Reynolds
 ``-<u'v'>`` and their sum: the report's Fig. 8), and ``summary.json`` with the drag
 reduction ``1 - <D>/D_ref``, the efficiency ``eta = (4/3)(D_ref - <D>) / (Re <P_input>)``
-(Appendix D eq. 4.1) and the net saving, all over the second half of the run.
+(Appendix D eq. 4.1) and the net saving, all over the second half of the run.  The actuation
+power is the energy balance's (``<dissipation> - <P_pump> + Delta E / T``): at these
+amplitudes the suction layer at the wall is thinner than the first Chebyshev cell, so the
+power from the wall pressure (also written, ``p_input_wall_pressure``) is unreliable.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ import numpy as np  # noqa: E402
 
 def main(argv=None):
     from flowenvs.physics.channel import FLUX, ChannelParams, ChannelPlant
-    from flowenvs.physics.channel_turbulence import spin_up
+    from flowenvs.physics.channel_turbulence import Diverged, spin_up
     from flowenvs.physics.state_io import load_state, read_meta
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
@@ -42,12 +45,16 @@ def main(argv=None):
     ap.add_argument("--mode", default="varicose")
     ap.add_argument("--t-run", type=float, default=150.0)
     ap.add_argument("--d-ref", type=float, default=None)
+    ap.add_argument("--dt", type=float, default=None,
+                    help="time step for the controlled run (default the state's; a strong wave needs a smaller one)")
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
 
     state = Path(args.state)
     meta = read_meta(state)
     params = ChannelParams(**meta["params"])
+    if args.dt is not None:
+        params = params.replace(dt=args.dt)
     d_ref = args.d_ref
     if d_ref is None:
         summary = json.loads((state.parent / "summary.json").read_text())
@@ -57,18 +64,26 @@ def main(argv=None):
     results = {}
     for a in args.amplitudes:
         plant = ChannelPlant(params)
-        load_state(state, plant)
+        load_state(state, plant, ignore=("dt",))
+        if args.dt is not None:  # the multistep history belongs to the old step: restart it
+            plant.stepper.reset_history()
         t0 = float(plant.t[0])
         t_end = t0 + args.t_run
 
         def wave(pl, a=a):
             return pl.travelling_wave(a, args.c, mode=args.mode, harmonic=args.alpha_harmonic)
 
-        r = spin_up(plant, t_end, control=wave, from_current=True, stats_from=t0 + args.t_run / 2,
-                    checkpoint=out / f"checkpoint_a{a:g}.npz", desc=f"wave a={a:g}")
+        try:
+            r = spin_up(plant, t_end, control=wave, from_current=True, stats_from=t0 + args.t_run / 2,
+                        checkpoint=out / f"checkpoint_a{a:g}.npz", desc=f"wave a={a:g}")
+        except Diverged as e:  # a result too: say so, keep going
+            results[f"{a:g}"] = dict(a=a, diverged=str(e))
+            print(f"a = {a:g}: {e}")
+            continue
         w = r.window()
         D = float(r.drag[w, 0].mean())
-        P = float(r.p_input[w, 0].mean())
+        P_wall = float(r.p_input[w, 0].mean())
+        P = float(r.mean_input_power()[0])  # energy balance (the suction layer is not resolved here)
         Re = params.Re
         eta = (FLUX * (d_ref - D) / Re) / P if P > 0 else float("nan")
         net = (FLUX * (d_ref - D) / Re - P) / (FLUX * d_ref / Re)
@@ -76,7 +91,8 @@ def main(argv=None):
         U = r.profiles["U"][0]
         dU = plant.cheb.D @ U
         results[f"{a:g}"] = dict(a=a, mean_drag=D, drag_reduction=1 - D / d_ref, efficiency=eta, net_saving=net,
-                                 p_input=P, window=[t0 + args.t_run / 2, t_end], d_ref=d_ref,
+                                 p_input=P, p_input_wall_pressure=P_wall, window=[t0 + args.t_run / 2, t_end],
+                                 d_ref=d_ref,
                                  sublaminar=bool(D < 2.0))
         np.savez(out / f"wave_a{a:g}.npz", t=r.t - t0, drag=r.drag[:, 0], p_input=r.p_input[:, 0], y=y,
                  viscous=dU / Re, reynolds=-r.profiles["uv"][0], U=U)
@@ -91,6 +107,8 @@ def main(argv=None):
 
         fig, ax = plt.subplots(1, 2, figsize=(11, 4))
         for a in args.amplitudes:
+            if not (out / f"wave_a{a:g}.npz").exists():
+                continue
             z = np.load(out / f"wave_a{a:g}.npz")
             ax[0].plot(z["t"], z["drag"], lw=0.9, label=f"a = {a:g}")
             tot = z["viscous"] + z["reynolds"]

@@ -35,6 +35,9 @@ SMALL = {
     "ChannelDrag-v0": dict(nx=8, ny=17, n_act=8, n_obs=8, dt=0.02, control_interval=2),
     "ChannelDrag3D-v0": dict(nx=4, nz=4, ny=13, n_act=4, n_obs=4, dt=0.02, control_interval=2),
     "ChannelLinear-v0": dict(nx=8, ny=17, n_act=8, n_obs=8, dt=0.02, control_interval=2),
+    # the grid is that of the stored turbulent states (16 x 65 x 16): only the sensors,
+    # actuators and the env step shrink
+    "ChannelTurbulent-v0": dict(n_act=4, n_obs=4, control_interval=2),
 }
 # kwargs for a start that depends on the seed (the channel's default laminar start does not)
 PERTURBED = dict(initial_state="perturbed", init_amplitude=0.02)
@@ -45,6 +48,7 @@ RANDOM_START = {
     "ChannelDrag-v0": PERTURBED,
     "ChannelDrag3D-v0": PERTURBED,
     "ChannelLinear-v0": PERTURBED,
+    "ChannelTurbulent-v0": {},  # a stored snapshot, shifted and reflected at random
 }
 # the second integration scheme of the vector-equals-sync check (the default is sbdf2)
 SCHEMES = [(i, "sbdf2") for i in IDS] + [

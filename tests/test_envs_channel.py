@@ -32,7 +32,8 @@ from flowenvs.envs.channel import (
 from flowenvs.physics.channel import FLUX
 from flowenvs.registration import ENV_TABLE
 
-IDS = [e["id"] for e in ENV_TABLE if e["id"].startswith("Channel")]
+# ChannelTurbulent-v0 (a turbulent start, no laminar fixed point) has its own tests: test_envs_turbulent.py
+IDS = [e["id"] for e in ENV_TABLE if e["id"].startswith("Channel") and e["id"] != "ChannelTurbulent-v0"]
 SMALL = {
     "ChannelDrag-v0": dict(nx=8, ny=17, n_act=8, n_obs=8, dt=0.02, control_interval=2),
     "ChannelDrag3D-v0": dict(nx=4, nz=4, ny=13, n_act=4, n_obs=4, dt=0.02, control_interval=2),

@@ -30,6 +30,7 @@ SMALL = {
     "ChannelDrag-v0": dict(nx=8, ny=17, n_act=8, n_obs=8, dt=0.02, control_interval=2),
     "ChannelDrag3D-v0": dict(nx=4, nz=4, ny=13, n_act=4, n_obs=4, dt=0.02, control_interval=2),
     "ChannelLinear-v0": dict(nx=8, ny=17, n_act=8, n_obs=8, dt=0.02, control_interval=2),
+    "ChannelTurbulent-v0": dict(n_act=4, n_obs=4, control_interval=2),  # the grid of the stored states
 }
 
 

@@ -13,9 +13,10 @@ from types import SimpleNamespace
 
 __all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs"]
 
-DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, lqg_order=8)
-"""Agent options and their defaults: the proportional gain K and sensor plane, and the
-states per wavenumber of the reduced-order LQG."""
+DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, lqg_order=8, opposition_gain=1.0)
+"""Agent options and their defaults: the proportional gain K and sensor plane, the
+states per wavenumber of the reduced-order LQG, and the opposition-control gain (1, Choi,
+Moin & Kim 1994)."""
 
 
 def _zero(env, opts):
@@ -49,9 +50,27 @@ def _channel_lqg(env, opts):
 
 
 def _travelling_wave(env, opts):
+    """The report's wave (a = 0.1, c = -2, varicose) at alpha = 0.5, or, in a box that
+    alpha = 0.5 does not fit (the minimal channel, Lx = 2.67), at the box's fundamental
+    ``2 pi / Lx`` (2.35 there): the longest wave the box holds."""
+    import math
+
     from .controllers.travelling_wave import TravellingWave
 
-    return TravellingWave.from_env(env)
+    u = getattr(env, "unwrapped", env)
+    box_alpha = float(getattr(getattr(u, "config", None), "alpha", 0.5))
+    h = 0.5 / box_alpha
+    if abs(h - round(h)) <= 1e-9 * max(1.0, h) and round(h) >= 1:
+        return TravellingWave.from_env(env)
+    if not math.isfinite(box_alpha) or box_alpha <= 0:  # pragma: no cover (configs validate alpha)
+        raise ValueError(f"travelling_wave: bad box wavenumber {box_alpha!r}")
+    return TravellingWave.from_env(env, alpha=box_alpha)
+
+
+def _opposition(env, opts):
+    from .controllers.opposition import OppositionControl
+
+    return OppositionControl.from_env(env, gain=getattr(opts, "opposition_gain", 1.0))
 
 
 AGENTS = {
@@ -61,6 +80,7 @@ AGENTS = {
     "lqg_reduced": _lqg_reduced,
     "travelling_wave": _travelling_wave,
     "channel_lqg": _channel_lqg,
+    "opposition": _opposition,
 }
 """Agent name -> factory ``(env, options) -> agent``."""
 
@@ -81,7 +101,7 @@ def make_agent(name: str, env, options=None):
 
 
 def parse_value(v: str):
-    """A command-line value: int, then float, then ``True``/``False``, else the string."""
+    """A command-line value: int, then float, then ``True``/``False``, ``None``, else the string."""
     for cast in (int, float):
         try:
             return cast(v)
@@ -89,6 +109,8 @@ def parse_value(v: str):
             pass
     if v in ("True", "False"):
         return v == "True"
+    if v == "None":  # e.g. plane_y_plus=None
+        return None
     return v
 
 

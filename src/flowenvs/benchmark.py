@@ -18,7 +18,12 @@ Metrics per episode (then mean and spread over the seeds):
   (``info["p_input"]``); the efficiency ``(P_ref - P_pump) / P_input`` (pumping power
   saved per unit actuation power, ``P_pump = info["p_pump"]``, ``P_ref`` the env's
   ``reference_power``; NaN without actuation) and the net power saving
-  ``(P_ref - P_pump - P_input) / P_ref``; the return.
+  ``(P_ref - P_pump - P_input) / P_ref``; the return.  For ``ChannelTurbulent-v0`` the
+  reference is the uncontrolled turbulent drag of its box (``reference_drag`` defaults to
+  the stored states' mean drag), so DR %, efficiency and net saving are against
+  uncontrolled turbulence: ``flowenvs benchmark --env ChannelTurbulent-v0`` gives the rows
+  of zero, opposition (Choi, Moin & Kim; ``--opposition-gain``) and the travelling wave
+  (a = 0.1, c = -2, varicose, at the box's fundamental 2 pi / 2.67 in the minimal box).
 
 Writes ``table.md``, ``table.csv``, ``results.json`` (package version, git commit, env
 ids and kwargs, seeds, agents, per-seed metrics, wall times), ``timeseries_<env>.png``
@@ -64,10 +69,14 @@ QUICK: dict = {
     "ChannelDrag-v0": dict(episode_time=10.0),
     "ChannelDrag3D-v0": dict(episode_time=5.0),
     "ChannelLinear-v0": {},
+    "ChannelTurbulent-v0": dict(episode_time=2.0),
 }
 """Env keyword arguments of ``--quick``: coarser grids and shorter episodes (RBCLinear-v0
 and ChannelLinear-v0 are cheap already; the other channel ids keep their grids, with episodes of 10 and 5 h/U_c
-instead of 100: the start of the transient only).  Ids not listed run at their defaults."""
+instead of 100: the start of the transient only; ChannelTurbulent-v0 keeps the grid of its stored states,
+with 2 h/U_c instead of 15, about 20 s per agent: a smoke test, far too short for a drag reduction).
+Ids not listed run at their defaults.  The default env list (every RBC id) holds no channel id, so a
+bare ``--quick`` stays within its 3 minutes; the channel ids run when named with ``--env``."""
 
 QUICK_SEEDS = 2
 NU_THRESHOLD = 1e-2

@@ -11,6 +11,11 @@ and every trained model found under ``--results`` on every selected env over the
 seeds, and writes tables, plots and a provenance record (:mod:`flowenvs.benchmark`).
 ``flowenvs benchmark --robustness [--quick]`` runs them at nominal and under each mismatch
 (actuator lag, sensor noise, sensor-plane height error, Ra +-20%; docs/robustness-env.md).
+
+``flowenvs prepare ENV_ID [--kw KEY=VALUE ...]`` builds (once, with progress bars) and caches
+the turbulent initial states that the env needs for its box and grid (``ChannelTurbulent-v0``
+with ``--kw box=report``, or another grid); it only reports where they are when they
+already exist (shipped with the package or cached).
 """
 
 from __future__ import annotations
@@ -173,13 +178,70 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--z-s", dest="z_s", type=float, default=0.5, help="sensor plane of the proportional law")
     r.add_argument("--lqg-order", dest="lqg_order", type=int, default=8,
                    help="states per wavenumber of the balanced-truncation lqg_reduced compensator (default 8)")
+    r.add_argument("--opposition-gain", dest="opposition_gain", type=float, default=1.0,
+                   help="gain of opposition control, v_w = -gain v(y_d) (default 1)")
     r.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
     r.add_argument("--out", default="results/run", help="output folder (default results/run)")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
     from .benchmark import add_parser as _add_benchmark
 
-    _add_benchmark(sub)
+    b = _add_benchmark(sub)
+    b.add_argument("--opposition-gain", dest="opposition_gain", type=float, default=1.0,
+                   help="gain of opposition control, v_w = -gain v(y_d) (default 1)")
+    pr = sub.add_parser("prepare", help="build and cache the turbulent initial states of an env (once)",
+                        description="Build (with progress bars) and cache the turbulent states that ENV_ID needs "
+                                    "for its box and grid; a no-op when they exist (shipped or cached).")
+    pr.add_argument("env_id")
+    pr.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
+    pr.add_argument("--quiet", action="store_true", help="no progress bars")
     return p
+
+
+def prepare_params(env_id: str, kwargs: dict):
+    """The plant parameters whose turbulent states ``env_id`` made with ``kwargs`` starts from
+    (``ValueError`` for an env that does not start turbulent)."""
+    import gymnasium as gym
+
+    import flowenvs  # noqa: F401  (registers the ids)
+
+    if env_id not in gym.registry:
+        raise ValueError(f"unknown env id {env_id!r}")
+    ep = gym.spec(env_id).entry_point
+    if not isinstance(ep, str):  # pragma: no cover (flowenvs registers strings)
+        raise ValueError(f"{env_id}: cannot inspect its entry point")
+    import importlib
+
+    module, name = ep.split(":")
+    cls = getattr(importlib.import_module(module), name)
+    from .envs.channel_turbulent import ChannelTurbulentConfig, turbulent_params
+
+    cfg_cls = getattr(cls, "config_class", None)
+    if cfg_cls is not None and issubclass(cfg_cls, ChannelTurbulentConfig):
+        return turbulent_params(**kwargs)
+    if cfg_cls is not None and kwargs.get("initial_state") == "turbulent":
+        return cfg_cls(**kwargs).params  # e.g. ChannelDrag3D-v0 --kw initial_state=turbulent
+    raise ValueError(f"{env_id} does not start from turbulent states (nothing to prepare): use ChannelTurbulent-v0 "
+                     "or a 3D channel id with --kw initial_state=turbulent")
+
+
+def _cmd_prepare(args) -> int:
+    from .physics.channel_turbulence import turbulent_states
+
+    params = prepare_params(args.env_id, parse_kwargs(args.kw))
+    grid = f"Re={params.Re:g}, box {params.Lx:.4g} x 2 x {params.Lz:.4g}, grid {params.nx}x{params.ny}x{params.nz}"
+    try:
+        snap = turbulent_states(params)
+    except FileNotFoundError:
+        print(f"building the turbulent states of {args.env_id} ({grid}); an interrupted build resumes from its "
+              "checkpoint when run again", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        snap = turbulent_states(params, build=True, progress=not args.quiet)
+        print(f"built {len(snap)} turbulent states in {time.perf_counter() - t0:.0f} s: {snap.path}"
+              + (f" (uncontrolled mean drag {snap.mean_drag:.4g})" if snap.mean_drag is not None else ""))
+        return 0
+    print(f"turbulent states of {args.env_id} ({grid}) already exist, nothing to do: {snap.path} "
+          f"({len(snap)} states" + (f", mean drag {snap.mean_drag:.4g})" if snap.mean_drag is not None else ")"))
+    return 0
 
 
 def main(argv=None) -> int:
@@ -189,6 +251,12 @@ def main(argv=None) -> int:
         args.seed = args.seed or [0]
         try:
             return _cmd_run(args)
+        except (ValueError, TypeError, FileNotFoundError) as e:
+            print(f"flowenvs: error: {e}", file=sys.stderr)
+            return 2
+    if args.cmd == "prepare":
+        try:
+            return _cmd_prepare(args)
         except (ValueError, TypeError) as e:
             print(f"flowenvs: error: {e}", file=sys.stderr)
             return 2

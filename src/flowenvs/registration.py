@@ -52,6 +52,12 @@ ENV_TABLE: tuple[dict, ...] = (
         vector_entry_point="flowenvs.envs.channel:ChannelLinearVectorEnv",
         nondeterministic=False,
     ),
+    dict(
+        id="ChannelTurbulent-v0",
+        entry_point="flowenvs.envs.channel_turbulent:ChannelTurbulentEnv",
+        vector_entry_point="flowenvs.envs.channel_turbulent:ChannelTurbulentVectorEnv",
+        nondeterministic=False,
+    ),
 )
 """Every registered id, with the keyword arguments passed to :func:`gymnasium.register`."""
 

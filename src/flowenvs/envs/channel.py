@@ -48,8 +48,11 @@ __all__ = [
     "QUADRATIC_INFO_KEYS",
 ]
 
-INITIAL_STATES = ("laminar", "perturbed")
-"""Initial states (config field ``initial_state``); see the Starting State section."""
+INITIAL_STATES = ("laminar", "perturbed", "turbulent")
+"""Initial states (config field ``initial_state``); see the Starting State section.
+``"turbulent"`` (3D, nonlinear only) draws a seeded start from the stored turbulent states of
+the env's box and grid (:func:`flowenvs.physics.channel_turbulence.turbulent_states`; see
+``ChannelTurbulent-v0``)."""
 
 INFO_KEYS = ("drag", "delta_drag", "drag_end", "p_input", "p_pump", "efficiency", "net_saving", "time", "cfl")
 """Float entries of every ``info`` (plus ``clipped`` and ``diverged``)."""
@@ -121,6 +124,9 @@ class ChannelDragConfig:
         set_("observe_pressure", _check_bool("observe_pressure", self.observe_pressure))
         if self.initial_state not in INITIAL_STATES:
             raise ValueError(f"initial_state must be one of {INITIAL_STATES}, got {self.initial_state!r}")
+        if self.initial_state == "turbulent" and (self.ndim != 3 or self.linear):
+            raise ValueError("initial_state='turbulent' needs the 3D nonlinear channel (ChannelTurbulent-v0 or "
+                             "ChannelDrag3D-v0 with linear=False)")
         set_("init_amplitude", _check_real("init_amplitude", self.init_amplitude, positive=True))
         set_("reference_drag", _check_real("reference_drag", self.reference_drag, positive=True))
         set_("max_cfl", _check_real("max_cfl", self.max_cfl, positive=True))
@@ -249,6 +255,24 @@ class ChannelLinearConfig(ChannelDragConfig):
         super().__post_init__()
 
 
+# ----------------------------------------------------------------------------- turbulent states
+_STATES: dict = {}
+
+
+def load_turbulent_states(params: ChannelParams):
+    """:func:`flowenvs.physics.channel_turbulence.turbulent_states` of ``params``, loaded once
+    per process and box/grid (the envs and their configs share it; the start draws copy).
+    Raises its ``FileNotFoundError`` (naming ``flowenvs prepare``) when none are stored."""
+    from dataclasses import asdict
+
+    from ..physics.channel_turbulence import turbulent_states
+
+    key = tuple(sorted((k, v) for k, v in asdict(params).items() if k not in ("dt", "scheme", "walls")))
+    if key not in _STATES:
+        _STATES[key] = turbulent_states(params)
+    return _STATES[key]
+
+
 # ----------------------------------------------------------------------------- task logic
 class _ChannelTask:
     """Batched task logic (actions, observations, reward, episode ends) for B plants.
@@ -273,13 +297,19 @@ class _ChannelTask:
         self.drag_mean = np.zeros(batch)
         self.p_input = np.zeros(batch)
         self.energy0 = np.ones(batch)  # perturbation kinetic energy of each member's start
+        self.states = None  # the stored turbulent states (initial_state="turbulent")
+        if cfg.initial_state == "turbulent":
+            self.states = load_turbulent_states(self.params)
         self.refresh(np.ones(batch, dtype=bool))
 
     # ---------------------------------------------------------------- state
     def initial_state(self, rng: np.random.Generator):
-        """``(V, E)`` of one member: laminar (zeros), or laminar plus
-        :meth:`ChannelPlant.random_perturbation` of rms v ``init_amplitude``."""
+        """``(V, E)`` of one member: laminar (zeros), laminar plus
+        :meth:`ChannelPlant.random_perturbation` of rms v ``init_amplitude``, or a seeded
+        turbulent start (``Snapshots.start``: a stored snapshot, shifted and reflected)."""
         p = self.plant
+        if self.config.initial_state == "turbulent":
+            return self.states.start(p, rng)
         shape = (p.n_modes, p.ny)
         if self.config.initial_state == "laminar":
             return np.zeros(shape, dtype=complex), (np.zeros(shape, dtype=complex) if p.E is not None else None)
@@ -732,7 +762,7 @@ ChannelDrag3DEnv.__doc__ = (
             "The seed's turbulent box is 4 pi x 2 x 4 pi / 3 (beta = 1.5) at Re = 2000; the "
             "default here is a small grid a CPU can step, nx = nz = 16, ny = 41, dt = 0.01 "
             "(the coarser wall spacing of 41 nodes allows it): far too coarse for turbulence, "
-            "which is a later issue, but a self-consistent laminar/transitional plant.  "
+            "but a self-consistent laminar/transitional plant; turbulence is ChannelTurbulent-v0.  "
             "Cost (shared 2-core CPU, one BLAS thread): about 28 env steps/s (10 solver steps "
             "each) for one env, about 35 s per 1000-step episode; the vector env with 8 members "
             "gives only about 22 env steps/s in all (the batched 3D plant is slower per member "
@@ -740,7 +770,9 @@ ChannelDrag3DEnv.__doc__ = (
         ),
         act_shape="(2, n_act, n_act)", act_axes=" (array axes [wall, z, x])",
         obs_shape="(2, n_obs, n_obs)", obs_axes=" (array axes [row, z, x])",
-        turb="A turbulent initial state is a later issue.", n_steps=1000, episode_time=100,
+        turb=("``initial_state=\"turbulent\"`` starts from stored turbulent states of the box and grid\n"
+              "    (none at these defaults: see ``ChannelTurbulent-v0`` and ``flowenvs prepare``)."),
+        n_steps=1000, episode_time=100,
         cfl_note=("At the defaults SBDF2 ran stable (to t = 30) for the a = 0.25 travelling wave and\n"
                   "      for uniform random actions; bang-bang actions (jumps of 2 a_max every env step) are\n"
                   "      not resolved by ny = 41 and end as diverged within a few h / U_c (ny = 33 does\n"

@@ -147,7 +147,9 @@ class SpinUp:
     fik: np.ndarray                    # (S, B) FIK drag of the instantaneous state
     energy: np.ndarray                 # (S, B) perturbation kinetic energy
     cfl: np.ndarray                    # (S, B)
-    p_input: np.ndarray                # (S, B) actuation power (zeros without control)
+    p_input: np.ndarray                # (S, B) actuation power from the wall pressure (zeros without control)
+    dissipation: np.ndarray            # (S, B) viscous dissipation of the total flow
+    energy_total: np.ndarray           # (S, B) kinetic energy of the total flow
     stats_from: float
     n_stats: int
     profiles: dict = field(default_factory=dict)  # time means over t >= stats_from, (B, ny)
@@ -159,12 +161,23 @@ class SpinUp:
         t1 = np.inf if t1 is None else t1
         return (self.t >= t0) & (self.t <= t1)
 
+    def mean_input_power(self, t0=None, t1=None) -> np.ndarray:
+        """Time-mean actuation power over a window from the energy balance,
+        ``<P_in> = <dissipation> - <P_pump> + Delta E / T`` (``P_pump = (4/3) D / Re``), per
+        member: the measure that holds however thin the suction layer (the wall-pressure
+        ``p_input`` needs it resolved, see ``WALL_LAYER_LIMIT``)."""
+        w = self.window(t0, t1)
+        idx = np.flatnonzero(w)
+        T = self.t[idx[-1]] - self.t[idx[0]]
+        dE = (self.energy_total[idx[-1]] - self.energy_total[idx[0]]) / T if T > 0 else 0.0
+        return self.dissipation[w].mean(axis=0) - FLUX * self.drag[w].mean(axis=0) / self.params.Re + dE
+
     def mean_drag(self, t0=None, t1=None) -> np.ndarray:
         """Time mean of D over a window (default from ``stats_from``), per member."""
         return self.drag[self.window(t0, t1)].mean(axis=0)
 
 
-_SERIES = ("t", "drag", "fik", "energy", "cfl", "p_input")
+_SERIES = ("t", "drag", "fik", "energy", "cfl", "p_input", "dissipation", "energy_total")
 _PROFILES = ("U", "uu", "vv", "ww", "uv")
 
 
@@ -217,8 +230,9 @@ def spin_up(
         meta, arrays = load_state(checkpoint, plant)
         for k in _SERIES:
             series[k] = list(arrays[k]) if k in arrays else []
-        if not series["p_input"]:  # a checkpoint written before the series existed
-            series["p_input"] = [np.zeros(plant.batch)] * len(series["t"])
+        for k in ("p_input", "dissipation", "energy_total"):  # a checkpoint from before these series
+            if not series[k]:
+                series[k] = [np.full(plant.batch, np.nan)] * len(series["t"])
         for k in _PROFILES:
             if "sum_" + k in arrays:
                 sums[k] = np.array(arrays["sum_" + k])
@@ -245,6 +259,8 @@ def spin_up(
         series["energy"].append(plant.kinetic_energy())
         series["cfl"].append(plant.cfl())
         series["p_input"].append(plant.actuation_power() if control is not None else np.zeros(plant.batch))
+        series["dissipation"].append(plant.dissipation())
+        series["energy_total"].append(plant.kinetic_energy(total=True))
 
     if not resumed:
         record()
@@ -289,6 +305,7 @@ def spin_up(
     return SpinUp(params=p, t=np.asarray(series["t"]), drag=np.asarray(series["drag"]),
                   fik=np.asarray(series["fik"]), energy=np.asarray(series["energy"]),
                   cfl=np.asarray(series["cfl"]), p_input=np.asarray(series["p_input"]),
+                  dissipation=np.asarray(series["dissipation"]), energy_total=np.asarray(series["energy_total"]),
                   stats_from=stats_from, n_stats=n_stats,
                   profiles=prof, y=plant.y.copy(), wall_s=time.perf_counter() - wall0)
 
@@ -360,17 +377,26 @@ class Snapshots:
     def __init__(self, path):
         import json
 
-        self.path = Path(path)
-        try:
-            with np.load(self.path, allow_pickle=False) as z:
-                self.meta = json.loads(str(z["meta"]))
-                self.V = z["V"].astype(complex)
-                self.E = z["E"].astype(complex)
-        except (OSError, KeyError, ValueError) as e:
-            raise ValueError(f"{self.path}: not a readable snapshot file ({e})") from e
-        if self.meta.get("format") != SNAPSHOT_FORMAT:
-            raise ValueError(f"{self.path}: snapshot format {self.meta.get('format')}, this version reads "
-                             f"{SNAPSHOT_FORMAT}")
+        paths = [Path(p) for p in path] if isinstance(path, (list, tuple)) else [Path(path)]
+        self.path = paths[0]
+        self.paths = paths
+        Vs, Es, metas = [], [], []
+        for pth in paths:
+            try:
+                with np.load(pth, allow_pickle=False) as z:
+                    metas.append(json.loads(str(z["meta"])))
+                    Vs.append(z["V"].astype(complex))
+                    Es.append(z["E"].astype(complex))
+            except (OSError, KeyError, ValueError) as e:
+                raise ValueError(f"{pth}: not a readable snapshot file ({e})") from e
+            if metas[-1].get("format") != SNAPSHOT_FORMAT:
+                raise ValueError(f"{pth}: snapshot format {metas[-1].get('format')}, this version reads "
+                                 f"{SNAPSHOT_FORMAT}")
+            if metas[-1]["params"] != metas[0]["params"] or metas[-1].get("mean_drag") != metas[0].get("mean_drag"):
+                raise ValueError(f"{pth} holds states of another channel (or run) than {paths[0]}")
+        self.meta = metas[0]
+        self.V = np.concatenate(Vs)
+        self.E = np.concatenate(Es)
         self.params = ChannelParams(**self.meta["params"])
         self.mean_drag = float(self.meta["mean_drag"]) if "mean_drag" in self.meta else None
         """Time-mean drag D of the uncontrolled run the snapshots come from."""
@@ -417,8 +443,13 @@ class Snapshots:
 
 # ----------------------------------------------------------------------------- states on disk
 _DATA = Path(__file__).resolve().parent.parent / "data"
-SHIPPED_STATES = {"minimal": _DATA / "channel_minimal_states.npz"}
-"""Snapshot files shipped with the package, per box (the default grid of the box only)."""
+SHIPPED_STATES = {"minimal": [_DATA / "channel_minimal_states.npz", _DATA / "channel_minimal_states_2.npz"]}
+"""Snapshot files shipped with the package, per box (the default grid of the box only); the
+files of one box come from one run and are loaded together."""
+
+COARSE_GRID = 32
+"""Larger grids run all but the last 50 h/U_c of the spin-up on this many points per
+horizontal direction (the transient does not need the resolution), then interpolate."""
 
 SPIN_UP_TIME = 300.0
 """Simulated time (h/U_c) of the spin-up that :func:`turbulent_states` runs before it keeps
@@ -447,18 +478,20 @@ def turbulent_states(params: ChannelParams, *, build: bool = False, n: int = 6, 
 
     Looked up in the files shipped with the package (the minimal box on its default grid),
     then in the user's cache (:func:`states_cache_path`).  If neither has them, ``build=True``
-    runs a seeded spin-up (:data:`SPIN_UP_TIME`, checkpointed in the cache folder, so an
+    runs a seeded spin-up (:data:`SPIN_UP_TIME`; on a grid finer than :data:`COARSE_GRID`
+    all but its last 50 h/U_c on that coarse grid; checkpointed in the cache folder, so an
     interrupted build resumes) and keeps ``n`` snapshots ``spacing`` apart; otherwise a
     ``FileNotFoundError`` names the command that builds them (``flowenvs prepare``).  A
     cached file written for other parameters or by another format is refused.
     """
-    for path in list(SHIPPED_STATES.values()) + [states_cache_path(params)]:
-        if path.exists():
-            snap = Snapshots(path)
+    for paths in list(SHIPPED_STATES.values()) + [[states_cache_path(params)]]:
+        paths = [p for p in paths if p.exists()]
+        if paths:
+            snap = Snapshots(paths)
             try:
                 snap.check(params)
             except ValueError:
-                if path.parent == _DATA:
+                if paths[0].parent == _DATA:
                     continue
                 raise
             return snap
@@ -472,6 +505,18 @@ def turbulent_states(params: ChannelParams, *, build: bool = False, n: int = 6, 
     amp = START_AMPLITUDE.get(box, 0.05)
     ck = target.with_suffix(".spinup.npz")
     plant = ChannelPlant(params.replace(walls="both"))
+    coarse = dict(nx=min(params.nx, COARSE_GRID), nz=min(params.nz, COARSE_GRID), ny=min(params.ny, 65))
+    if (coarse["nx"], coarse["nz"], coarse["ny"]) != (params.nx, params.nz, params.ny) and not ck.exists():
+        # the transient on a coarse grid (several times cheaper), then the rest on the target grid
+        ck_c = target.with_suffix(".coarse.npz")
+        cp = ChannelPlant(params.replace(walls="both", dt=max(params.dt, 0.01), **coarse))
+        spin_up(cp, SPIN_UP_TIME - 50.0, amplitude=amp, checkpoint=ck_c, stats_from=SPIN_UP_TIME, progress=progress,
+                desc=f"turbulent spin-up (coarse {cp.params.nx}x{cp.params.ny}x{cp.params.nz})")
+        V, E = interpolate_state(cp, plant)
+        plant.reset(V, E)
+        plant.t[:] = cp.t
+        save_state(ck, plant, {}, n_stats=0, stats_from=SPIN_UP_TIME)
+        ck_c.unlink(missing_ok=True)
     spin_up(plant, SPIN_UP_TIME, amplitude=amp, checkpoint=ck, stats_from=SPIN_UP_TIME, progress=progress,
             desc=f"turbulent spin-up {params.nx}x{params.ny}x{params.nz}")
     states, drag = collect_snapshots(plant, n, spacing, progress=progress)
