@@ -2,8 +2,9 @@
 
 from .base import Controller, ZeroController, resample_periodic
 from .lqg import LQGController, ScheduledLQG
+from .opposition import OppositionControl
 from .proportional import ProportionalController
 from .travelling_wave import TravellingWave
 
 __all__ = ["Controller", "ZeroController", "ProportionalController", "LQGController", "ScheduledLQG", "TravellingWave",
-           "resample_periodic"]
+           "OppositionControl", "resample_periodic"]

@@ -497,10 +497,16 @@ def turbulent_states(params: ChannelParams, *, build: bool = False, n: int = 6, 
             return snap
     target = states_cache_path(params, create=True)
     if not build:
+        box = next((b for b, kw in BOXES.items() if kw["alpha"] == params.alpha and kw["beta"] == params.beta
+                    and kw["Re"] == params.Re), None)
+        base = BOXES.get(box, {})
+        kws = ([f"box={box}"] if box else []) + [
+            f"{k}={getattr(params, k):g}" for k in ("Re", "alpha", "beta", "nx", "ny", "nz")
+            if box is None or getattr(params, k) != base[k]]
         raise FileNotFoundError(
             f"no turbulent states for this channel (Re={params.Re:g}, box {params.Lx:.3g} x 2 x {params.Lz:.3g}, "
             f"grid {params.nx}x{params.ny}x{params.nz}); build them once with "
-            f"`flowenvs prepare ChannelTurbulent-v0 --kw ...` (they go to {target})")
+            f"`flowenvs prepare ChannelTurbulent-v0 --kw {' '.join(kws)}` (they go to {target})")
     box = next((b for b, kw in BOXES.items() if kw["alpha"] == params.alpha and kw["beta"] == params.beta), None)
     amp = START_AMPLITUDE.get(box, 0.05)
     ck = target.with_suffix(".spinup.npz")
