@@ -81,9 +81,15 @@ def control_dt(env_id) -> float:
 
 
 def assert_same(x, y, what):
+    """Equal to round-off: float64 to 1e-9, float32 (observations) to one unit in the last
+    place.  A batched plant and single plants do the same arithmetic in different BLAS
+    blockings, so their doubles differ at 1e-15; cast to float32, a value that falls on a
+    rounding boundary can then differ by one ulp (seen in the turbulent channel)."""
     x, y = np.asarray(x), np.asarray(y)
     assert x.shape == y.shape and x.dtype == y.dtype, what
-    if x.dtype.kind in "fc":
+    if x.dtype == np.float32:
+        np.testing.assert_array_max_ulp(x, y, maxulp=1)
+    elif x.dtype.kind in "fc":
         np.testing.assert_allclose(x, y, rtol=1e-9, atol=1e-12, err_msg=what)
     else:
         np.testing.assert_array_equal(x, y, err_msg=what)
