@@ -2,7 +2,8 @@
 
 Usage::
 
-    python scripts/bench_speed.py [--repeats 7] [--quick] [--out results/bench]
+    python scripts/bench_speed.py [--repeats 7] [--quick] [--presets] [--only-rbc]
+        [--clock wall|process] [--out results/bench]
 
 Prints, for each configuration, microseconds per solver step (per batch and per
 plant) and env steps per second, and the cost of the FFTs a step needs (the
@@ -26,14 +27,19 @@ import numpy as np  # noqa: E402
 import scipy.fft  # noqa: E402
 
 
+CLOCK = time.perf_counter
+"""The timer (``--clock process`` selects ``time.process_time``: CPU time of this process,
+less sensitive to other jobs on a shared machine; compare runs with FLOWENVS_FFT_WORKERS=1)."""
+
+
 def median_time(fn, n_inner: int, repeats: int) -> float:
     fn()  # warm up
     ts = []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t = CLOCK()
         for _ in range(n_inner):
             fn()
-        ts.append((time.perf_counter() - t) / n_inner)
+        ts.append((CLOCK() - t) / n_inner)
     return float(np.median(ts))
 
 
@@ -57,7 +63,8 @@ def bench_rbc_plant(cfg, batch, repeats):
     X = 1e-3 * rng.standard_normal(plant.X.shape) + 0j
     Y = None if plant.Y is None else 1e-3 * rng.standard_normal(plant.Y.shape) + 0j
     plant.reset(X, Y)
-    n_inner = max(2, int(200 / (batch * (1 if p.ndim == 2 else 20))))
+    cost = p.nx * p.nz * (p.ny or 1) / (64 * 33)  # relative to the 64 x 33 plant
+    n_inner = max(2, int(200 / (batch * cost)))
     t = median_time(lambda: plant.step(nsteps=1), n_inner, repeats)
     return t, fft_reference(plant, repeats)
 
@@ -83,7 +90,14 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--quick", action="store_true", help="fewer configurations")
     ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--presets", action="store_true",
+                    help="add the convection presets' grids (plant only; docs/convection-presets.md)")
+    ap.add_argument("--only-rbc", action="store_true", help="skip the channel rows")
+    ap.add_argument("--clock", choices=("wall", "process"), default="wall",
+                    help="perf_counter (wall) or process_time (CPU time of this process)")
     args = ap.parse_args(argv)
+    global CLOCK
+    CLOCK = time.process_time if args.clock == "process" else time.perf_counter
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -92,17 +106,35 @@ def main(argv=None):
         ("RBC 2D", "128 x 65", dict(nx=128, nz=65), "RBCSuppress-v0", dict(nx=128, nz=65)),
         ("RBC 3D", "32 x 32 x 33", dict(nx=32, ny=32, alpha_y=1.0, nz=33), "RBCSuppress3D-v0", dict(nx=32, ny=32, nz=33)),
     ]
+    if args.presets:  # the preset grids beyond those above (plant only: the env would spin up)
+        from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D
+
+        have = {g for _, g, *_ in configs}
+        for r in PRESETS_2D:
+            g = f"{r.nx} x {r.nz}"
+            if g not in have:
+                configs.append(("RBC 2D", g, dict(nx=r.nx, nz=r.nz, dt=r.dt), None, None))
+                have.add(g)
+        for r in PRESETS_3D:
+            g = f"{r.nx} x {r.nx} x {r.nz}"
+            if g not in have:
+                configs.append(("RBC 3D", g, dict(nx=r.nx, ny=r.nx, alpha_y=1.0, nz=r.nz, dt=r.dt), None, None))
+                have.add(g)
     batches = (1, 8) if args.quick else (1, 8, 64)
     for plant_name, grid, cfg, env_id, env_kw in configs:
+        big = cfg["nx"] * cfg["nz"] * cfg.get("ny", 1) > 128 * 65
         for B in batches:
             if plant_name == "RBC 3D" and B == 64 and args.quick:
                 continue
+            if (big or env_id is None) and B > 8:
+                continue
             t, t_fft = bench_rbc_plant(cfg, B, args.repeats)
-            try:
-                sps = bench_env(env_id, B, env_kw, max(3, args.repeats // 2), n_steps=3 if "3D" in plant_name else 10)
-            except Exception as e:  # the env may not accept a grid: still report the plant
-                print(f"  env {env_id} B={B}: {e}")
-                sps = float("nan")
+            sps = float("nan")
+            if env_id is not None:
+                try:
+                    sps = bench_env(env_id, B, env_kw, max(3, args.repeats // 2), n_steps=3 if "3D" in plant_name else 10)
+                except Exception as e:  # the env may not accept a grid: still report the plant
+                    print(f"  env {env_id} B={B}: {e}")
             row = dict(
                 plant=plant_name, grid=grid, batch=B,
                 us_per_step=t * 1e6, us_per_plant_step=t * 1e6 / B,
@@ -118,7 +150,8 @@ def main(argv=None):
     try:
         from flowenvs.physics import channel  # noqa: F401
 
-        rows += bench_channel(batches, args.repeats)
+        if not args.only_rbc:
+            rows += bench_channel(batches, args.repeats)
     except ImportError:
         pass
     header = "| plant | grid | N | µs / solver step | µs / plant-step | FFTs µs | step / FFTs | env steps/s (all N) |"
@@ -193,7 +226,14 @@ def channel_main(argv=None):
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--batches", type=int, nargs="+", default=[1])
     ap.add_argument("--out", default="results/bench")
+    ap.add_argument("--presets", action="store_true",
+                    help="add the convection presets' grids (plant only; docs/convection-presets.md)")
+    ap.add_argument("--only-rbc", action="store_true", help="skip the channel rows")
+    ap.add_argument("--clock", choices=("wall", "process"), default="wall",
+                    help="perf_counter (wall) or process_time (CPU time of this process)")
     args = ap.parse_args(argv)
+    global CLOCK
+    CLOCK = time.process_time if args.clock == "process" else time.perf_counter
     rows = bench_channel(tuple(args.batches), args.repeats)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -26,6 +26,7 @@ reset with ``seed=s + i`` (as with :class:`gymnasium.vector.SyncVectorEnv`).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, fields
 from typing import ClassVar
 
@@ -33,7 +34,18 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from ..core import ChebyshevGrid
-from ..physics.rbc import RBCParams, RBCPlant, RollState, steady_rolls, wtheta_system
+from ..physics.rbc import (
+    RBCParams,
+    RBCPlant,
+    TAIL_MAX,
+    RollState,
+    check_rayleigh,
+    developed_state,
+    preset_for,
+    resolution_check,
+    steady_rolls,
+    wtheta_system,
+)
 from .base import TaskEnv, TaskVectorEnv, _check_int, _check_real, _wrap
 
 __all__ = [
@@ -49,6 +61,9 @@ __all__ = [
     "ROLL_PAIRS",
     "REWARDS",
     "INITIAL_STATES",
+    "RA_ROLLS_MAX",
+    "ResolutionWarning",
+    "prepare",
 ]
 
 ROLL_PAIRS = 3
@@ -57,8 +72,20 @@ ROLL_PAIRS = 3
 REWARDS = ("nusselt", "quadratic")
 """Reward definitions (config field ``reward``); see the Rewards section of the env docs."""
 
-INITIAL_STATES = ("rolls", "modes")
+INITIAL_STATES = ("rolls", "modes", "developed")
 """Initial states (config field ``initial_state``); see the Starting State section."""
+
+RA_ROLLS_MAX = {2: 3.0e4, 3: 3.0e4}
+"""Largest Ra whose default start is the steady rolls (``initial_state=None``); above it
+the default start is a developed state from a seeded spin-up (docs/convection-presets.md)."""
+
+
+class ResolutionWarning(UserWarning):
+    """A user-set grid fails a resolution measure for its Ra (docs/convection-presets.md);
+    issued once per process for each (env, grid, Ra, Pr, alpha_x)."""
+
+
+_WARNED: set = set()
 
 RANDOMIZABLE = ("Ra", "Pr", "actuator_lag")
 """Keys of the config field ``randomize``: parameters drawn per episode from a seeded
@@ -169,13 +196,13 @@ class RBCSuppressConfig:
     Ra: float = 1.0e4
     Pr: float = 7.0
     alpha_x: float = 1.0
-    nx: int = 64
-    nz: int = 33
-    dt: float = 4.0e-4
+    nx: int | None = None
+    nz: int | None = None
+    dt: float | None = None
     scheme: str = "sbdf2"
     sensor_heights: tuple = (0.2, 0.5, 0.8)
-    control_interval: int = 5
-    episode_time: float = 0.6
+    control_interval: int | None = None
+    episode_time: float | None = None
     theta_max: float = 1.5
     n_act: int | None = None
     n_obs: int | None = None
@@ -194,18 +221,23 @@ class RBCSuppressConfig:
     sensor_height_error: float | tuple = 0.0
     randomize: tuple | dict | None = ()
     plant_kwargs: tuple | dict | None = ()
+    spinup_time: float | None = None
+    spinup_seed: int = 0
 
     ndim: ClassVar[int] = 2
 
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
         set_("plant_kwargs", _check_plant_kwargs(self.plant_kwargs))
+        self._resolve_preset()
         # the plant validates Ra, Pr, alpha, grid, dt, scheme and sensor heights
         try:
             p = self.params
         except TypeError as e:  # an unknown RBCParams field in plant_kwargs
             raise ValueError(f"plant_kwargs: {e}") from None
         set_("sensor_heights", p.sensor_heights)
+        if not self.linear:
+            check_rayleigh(self.Ra, self.ndim)
         for k in ("Ra", "Pr", "alpha_x", "dt"):
             set_(k, float(getattr(self, k)))
         for k in ("nx", "nz"):
@@ -231,14 +263,20 @@ class RBCSuppressConfig:
                 "temperature profile, hence Nu = 1): use reward='quadratic'"
             )
         if self.initial_state is None:
-            set_("initial_state", "modes" if self.linear else "rolls")
+            if self.linear:
+                set_("initial_state", "modes")
+            else:
+                set_("initial_state", "rolls" if self.Ra <= RA_ROLLS_MAX[self.ndim] else "developed")
         if self.initial_state not in INITIAL_STATES:
             raise ValueError(f"initial_state must be None or one of {INITIAL_STATES}, got {self.initial_state!r}")
-        if self.linear and self.initial_state == "rolls":
+        if self.linear and self.initial_state in ("rolls", "developed"):
             raise ValueError(
-                "initial_state='rolls' needs the nonlinear plant (the rolls are no fixed point of "
+                f"initial_state={self.initial_state!r} needs the nonlinear plant (it is no state of "
                 "linear=True): use initial_state='modes'"
             )
+        if self.spinup_time is not None:
+            set_("spinup_time", _check_real("spinup_time", self.spinup_time, positive=True))
+        set_("spinup_seed", _check_int("spinup_seed", self.spinup_seed, 0))
         set_("init_amplitude", _check_real("init_amplitude", self.init_amplitude, positive=True))
         set_("ra_schedule", _check_schedule(self.ra_schedule))
         set_("actuator_lag", _check_real("actuator_lag", self.actuator_lag, nonneg=True))
@@ -250,6 +288,29 @@ class RBCSuppressConfig:
             raise ValueError("give actuator_lag or randomize['actuator_lag'], not both")
         if ("Ra" in rnd or "Pr" in rnd) and self.ra_schedule:
             raise ValueError("randomize of Ra or Pr cannot be combined with ra_schedule")
+        if not self.linear:
+            if "Ra" in rnd:
+                check_rayleigh(rnd["Ra"][1], self.ndim, "randomize['Ra'] upper bound")
+            for t, r in self.ra_schedule:
+                check_rayleigh(r, self.ndim, f"ra_schedule Ra at t={t:g}")
+        if self.initial_state == "developed" and ("Ra" in rnd or "Pr" in rnd or self.ra_schedule):
+            lo_hi = {k: v for k, v in rnd.items() if k in ("Ra", "Pr")}
+            if any(lo != hi for lo, hi in lo_hi.values()):
+                raise ValueError(
+                    "initial_state='developed' with an interval of randomize['Ra'/'Pr'] would spin up a state "
+                    "per episode; use lo == hi, or initial_state='rolls' at Ra <= "
+                    f"{RA_ROLLS_MAX[self.ndim]:g}"
+                )
+        if self._user_grid and not self.linear:
+            bad = resolution_check(p)
+            key = (type(self).__name__, self._grid_text(), self.Ra, self.Pr, self.alpha_x)
+            if bad and key not in _WARNED:  # once per grid and Ra (envs rebuilt from a spec, vector members)
+                _WARNED.add(key)
+                warnings.warn(
+                    f"{type(self).__name__}: the grid {self._grid_text()} is too coarse for Ra={self.Ra:g}: "
+                    + "; ".join(bad) + " (docs/convection-presets.md)",
+                    ResolutionWarning, stacklevel=4,
+                )
         default_n = 32 if self.ndim == 2 else min(32, p.nx, p.ny)
         for k in ("n_act", "n_obs"):
             v = getattr(self, k)
@@ -259,6 +320,52 @@ class RBCSuppressConfig:
                 f"episode_time={self.episode_time} is shorter than one env step "
                 f"(control_interval * dt = {self.control_dt})"
             )
+
+    # ---------------------------------------------------------------- presets
+    def _resolve_preset(self) -> None:
+        """Fill ``nx``, ``nz`` (``ny``), ``dt``, ``control_interval``, ``episode_time`` left
+        ``None`` from :func:`~flowenvs.physics.rbc.preset_for` at the config's Ra and Pr (the
+        linear plant: the first row, today's defaults, whatever Ra).  Records whether the user
+        set the grid (``_user_grid``: the resolution check then warns)."""
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        grid_keys = ("nx", "nz") + (("ny",) if self.ndim == 3 else ())
+        set_("_user_grid", any(getattr(self, k) is not None for k in grid_keys))
+        need = [k for k in grid_keys + ("dt", "control_interval", "episode_time") if getattr(self, k) is None]
+        if not need:
+            return
+        try:
+            Ra, Pr = float(self.Ra), float(self.Pr)
+            ax = float(self.alpha_x)
+            ay = float(self.alpha_y) if self.ndim == 3 else None
+        except (TypeError, ValueError):
+            raise ValueError(f"Ra, Pr and alpha must be numbers, got Ra={self.Ra!r}, Pr={self.Pr!r}") from None
+        for k, v in (("Ra", Ra), ("Pr", Pr), ("alpha_x", ax)):
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{k} must be positive and finite, got {v!r}")
+        if self.linear:
+            pre = preset_for(min(Ra, 1.0e4), self.ndim, 7.0)
+        else:
+            check_rayleigh(Ra, self.ndim)
+            Ly = 2 * math.pi / ay if ay and ay > 0 else None
+            pre = preset_for(Ra, self.ndim, Pr, 2 * math.pi / ax, Ly)
+        for k in need:
+            if k == "episode_time":
+                dt = self.dt if self.dt is not None else pre["dt"]
+                ci = self.control_interval if self.control_interval is not None else pre["control_interval"]
+                user_step = self.dt is not None or self.control_interval is not None
+                try:
+                    v = pre["row"].episode_steps * int(ci) * float(dt) if user_step else pre["episode_time"]
+                except (TypeError, ValueError):
+                    v = pre["episode_time"]  # a bad dt / control_interval is reported below
+                set_(k, v)
+            elif k == "ny":
+                set_(k, self.nx if self.nx is not None else pre["ny"])
+            else:
+                set_(k, pre[k])
+
+    def _grid_text(self) -> str:
+        g = f"{self.nx} x {self.nz}" if self.ndim == 2 else f"{self.nx} x {self.ny} x {self.nz}"
+        return g + (" (nx x nz)" if self.ndim == 2 else " (nx x ny x nz)")
 
     # ---------------------------------------------------------------- derived
     @property
@@ -312,16 +419,12 @@ class RBCSuppress3DConfig(RBCSuppressConfig):
     """Parameters of ``RBCSuppress3D-v0``: as :class:`RBCSuppressConfig`, plus ``alpha_y``
     and ``ny`` (default ``ny = nx``), and smaller default grids (``nx = ny = 16, nz = 25``)."""
 
-    nx: int = 16
-    nz: int = 25
     alpha_y: float = 1.0
     ny: int | None = None
 
     ndim: ClassVar[int] = 3
 
     def __post_init__(self):
-        if self.ny is None:
-            object.__setattr__(self, "ny", self.nx)
         super().__post_init__()
         object.__setattr__(self, "alpha_y", float(self.alpha_y))
         object.__setattr__(self, "ny", int(self.ny))
@@ -427,12 +530,101 @@ def _initial_rolls(cfg: RBCSuppressConfig, Ra: float | None = None, Pr: float | 
     alpha = ROLL_PAIRS * cfg.alpha_x
     nkx = cfg.nx // 2
     nx_roll = max(4, 2 * math.ceil(nkx / ROLL_PAIRS))
-    key = (Ra, Pr, alpha, cfg.nz, nx_roll)
+    pk = dict(cfg.plant_kwargs)
+    wl, wu = pk.get("wall_lower"), pk.get("wall_upper")
+    wl = None if wl is None else tuple(float(v) for v in wl)
+    wu = None if wu is None else tuple(float(v) for v in wu)
+    key = (Ra, Pr, alpha, cfg.nz, nx_roll) + (() if wl is None and wu is None else (wl, wu))
     if key not in _ROLLS:
-        sys = wtheta_system(Ra, Pr, np.array([alpha**2]), ChebyshevGrid(cfg.nz, 0.0, 1.0))
+        sys = wtheta_system(Ra, Pr, np.array([alpha**2]), ChebyshevGrid(cfg.nz, 0.0, 1.0), wl, wu)
         unstable = sys.eigenvalues(0)[0].real > 0
-        _ROLLS[key] = steady_rolls(Ra, Pr, alpha, nz=cfg.nz, nx=nx_roll) if unstable else None
+        _ROLLS[key] = _cached_rolls(Ra, Pr, alpha, cfg.nz, nx_roll, wl, wu) if unstable else None
     return _ROLLS[key]
+
+
+ROLLS_VERSION = 1
+"""Version of the on-disk roll entries (bump when steady_rolls' result changes)."""
+_ROLLS_DISK_AFTER = 2.0
+"""Rolls that took longer than this many CPU seconds to converge are kept on disk."""
+
+
+def _rolls_spec(Ra, Pr, alpha, nz, nx, wl, wu) -> dict:
+    return dict(version=ROLLS_VERSION, Ra=Ra, Pr=Pr, alpha=alpha, nz=nz, nx=nx, tol=1e-10,
+                wall_lower=None if wl is None else list(wl), wall_upper=None if wu is None else list(wu))
+
+
+def _cached_rolls(Ra, Pr, alpha, nz, nx, wl, wu, force_disk: bool = False) -> RollState:
+    """:func:`steady_rolls` with a disk cache (:mod:`flowenvs.cache`, kind ``rbc-rolls``) for
+    the slow ones (more than :data:`_ROLLS_DISK_AFTER` CPU seconds, or ``force_disk``).  A
+    corrupt or stale entry is reported and recomputed."""
+    import time
+
+    from ..cache import cache_path
+    from ..physics.rbc import load_npz_entry, save_npz_entry
+
+    spec = _rolls_spec(Ra, Pr, alpha, nz, nx, wl, wu)
+    path = cache_path("rbc-rolls", spec, create=False)
+    got = load_npz_entry(path, spec, ("X",))
+    if got is not None and got["X"].shape == (nx // 2, 2 * nz):
+        m = got["meta"]
+        return RollState(Ra=Ra, Pr=Pr, alpha=alpha, nx=nx, nz=nz, X=got["X"], nusselt=float(m["nusselt"]),
+                         nusselt_walls=tuple(m["nusselt_walls"]), residual=float(m["residual"]))
+    t0 = time.process_time()
+    st = steady_rolls(Ra, Pr, alpha, nz=nz, nx=nx, wall_lower=wl, wall_upper=wu, progress=force_disk)
+    if force_disk or time.process_time() - t0 > _ROLLS_DISK_AFTER:
+        save_npz_entry(cache_path("rbc-rolls", spec, create=True), spec,
+                       dict(nusselt=st.nusselt, nusselt_walls=list(st.nusselt_walls), residual=st.residual), X=st.X)
+    return st
+
+
+def _developed(cfg: RBCSuppressConfig, Ra: float | None = None, Pr: float | None = None, progress: bool = True):
+    """The developed start of ``cfg`` (spin-up of the plant's own parameters, cached)."""
+    p = cfg.params
+    if Ra is not None or Pr is not None:
+        p = p.replace(Ra=p.Ra if Ra is None else float(Ra), Pr=p.Pr if Pr is None else float(Pr))
+    return developed_state(p, cfg.spinup_time, cfg.spinup_seed, progress=progress)
+
+
+def prepare(env_id: str, progress: bool = True, **config_kw):
+    """Build the initial state of ``env_id`` with ``config_kw`` ahead of use and return the
+    path of its cache file (``flowenvs prepare``).
+
+    For a developed start (``initial_state="developed"``, the default above
+    :data:`RA_ROLLS_MAX`) this runs (or finds) the spin-up; for a roll start it converges
+    the rolls and stores them on disk too; a start with nothing to build (``"modes"``, or
+    no rolls below onset) returns ``None``.  ``config_kw`` are the env's keyword arguments.
+    """
+    import gymnasium as gym
+
+    spec = gym.spec(env_id)
+    ep = spec.entry_point
+    cls = ep if not isinstance(ep, str) else getattr(__import__(ep.split(":")[0], fromlist=["_"]), ep.split(":")[1])
+    config_class = getattr(cls, "config_class", None)
+    if config_class is None or not issubclass(config_class, RBCSuppressConfig):
+        raise ValueError(f"prepare: {env_id} is not a convection env (RBCSuppress-v0, RBCSuppress3D-v0, ...)")
+    cfg = config_class(**{**dict(spec.kwargs), **config_kw})
+    rnd = dict(cfg.randomize)
+    Ra = rnd["Ra"][0] if "Ra" in rnd else None
+    Pr = rnd["Pr"][0] if "Pr" in rnd else None
+    if cfg.initial_state == "developed":
+        return _developed(cfg, Ra, Pr, progress=progress).path
+    if cfg.initial_state == "rolls":
+        Ra = cfg.Ra if Ra is None else Ra
+        Pr = cfg.Pr if Pr is None else Pr
+        alpha = ROLL_PAIRS * cfg.alpha_x
+        nx_roll = max(4, 2 * math.ceil((cfg.nx // 2) / ROLL_PAIRS))
+        pk = dict(cfg.plant_kwargs)
+        wl, wu = pk.get("wall_lower"), pk.get("wall_upper")
+        wl = None if wl is None else tuple(float(v) for v in wl)
+        wu = None if wu is None else tuple(float(v) for v in wu)
+        sys = wtheta_system(Ra, Pr, np.array([alpha**2]), ChebyshevGrid(cfg.nz, 0.0, 1.0), wl, wu)
+        if not sys.eigenvalues(0)[0].real > 0:
+            return None
+        from ..cache import cache_path
+
+        _cached_rolls(Ra, Pr, alpha, cfg.nz, nx_roll, wl, wu, force_disk=True)
+        return cache_path("rbc-rolls", _rolls_spec(Ra, Pr, alpha, cfg.nz, nx_roll, wl, wu), create=False)
+    return None
 
 
 # ----------------------------------------------------------------------------- task logic
@@ -499,7 +691,22 @@ class _RBCTask:
         cfg, p = self.config, self.plant
         Ra, Pr = p.params.Ra, p.params.Pr
         self.rolls = _initial_rolls(cfg, Ra, Pr) if cfg.initial_state == "rolls" else None
-        if self.rolls is None:
+        self.developed = _developed(cfg, Ra, Pr) if cfg.initial_state == "developed" else None
+        if self.developed is not None:
+            d = self.developed
+            self._X0, self._Y0 = d.X.copy(), (None if d.Y is None else d.Y.copy())
+            self.nu0 = d.nusselt_mean
+            worst = max(d.tails.values()) if d.tails else 0.0
+            key = ("tails", cfg._grid_text(), Ra, Pr, cfg.alpha_x)
+            if worst > TAIL_MAX and key not in _WARNED:
+                _WARNED.add(key)
+                warnings.warn(
+                    f"the developed start on {cfg._grid_text()} at Ra={Ra:g} is under-resolved by the spectral "
+                    f"tails measure: {', '.join(f'{k} {v:.1e}' for k, v in d.tails.items())} (last coefficients "
+                    f"over the peak; need < {TAIL_MAX:g}; docs/convection-presets.md)",
+                    ResolutionWarning, stacklevel=2,
+                )
+        elif self.rolls is None:
             self._X0 = np.zeros((p.n_modes, 2 * p.nz), dtype=complex)
             self._Y0 = np.zeros((p.n_modes, p.nz), dtype=complex) if self.params.ndim == 3 else None
             self.nu0 = 1.0
@@ -518,7 +725,7 @@ class _RBCTask:
             self.energy0 = cfg.init_amplitude**2
         else:
             self._modes = None
-            rolls = self.rolls is not None
+            rolls = self.rolls is not None or self.developed is not None
             self.energy0 = float(self._theta_ms(self._X0[:, p.nz:])) if rolls else cfg.init_amplitude**2
         if cfg.reward == "nusselt":
             self.divergence_cost = max(1.0, self.nu0 - 1.0)
@@ -534,7 +741,7 @@ class _RBCTask:
         p, cfg = self.plant, self.config
         if self._modes is None:
             X, Y = self._X0, self._Y0
-            if self.rolls is not None and cfg.random_phase:
+            if (self.rolls is not None or self.developed is not None) and cfg.random_phase:
                 X, Y = self.shifted_rolls(rng)
             X = X.copy()
         else:
@@ -921,6 +1128,15 @@ _DOC_COMMON = """
     boundary rows and the Hermitian symmetry hold exactly).  If the conduction state is
     linearly stable at that wavenumber (Ra below onset) the start is conduction plus noise.
 
+    With ``initial_state="developed"`` (the default above Ra = 3e4, where the steady rolls
+    are no longer the state the layer settles in from a generic start): a developed
+    convecting state, from a seeded spin-up of the env's own plant (conduction plus noise
+    of std 1e-3, no control, ``spinup_time``, default 150 free-fall times), shifted by the
+    seed's random distance as the rolls are, plus the ``noise``.  The spin-up is built once
+    (tqdm bar) and kept in the user's cache directory (:mod:`flowenvs.cache`), keyed by
+    every parameter that changes it; :func:`prepare` builds it ahead (``flowenvs
+    prepare``).  ``initial_nusselt`` is then the time mean of Nu over its last third.
+
     With ``initial_state="modes"`` (the default with ``linear=True``): a random small
     perturbation of the conduction state made of the growing eigenmodes of the plant's own
     linearised operator (every resolved wavenumber k > 0 and every eigenvalue with positive
@@ -959,6 +1175,16 @@ _DOC_COMMON = """
       "ars443").
     - ``control_interval`` (5): solver steps per env step (the action is held over them).
     - ``episode_time`` (0.6): episode length in diffusion times.
+    - The defaults of ``nx``{ny_text}, ``nz``, ``dt``, ``control_interval`` and
+      ``episode_time`` (``None``) follow from ``Ra`` (and ``Pr``) by the preset table of
+      docs/convection-presets.md (:data:`~flowenvs.physics.rbc.PRESETS_2D` /
+      ``PRESETS_3D``); the values above are those of Ra <= 1.5e4.  Ra is limited to 1e6
+      (2D) and 1e5 (3D) (``ValueError`` beyond).  A grid set by hand that fails a
+      resolution measure for its Ra (:func:`~flowenvs.physics.rbc.resolution_check`: nodes
+      in the thermal boundary layer, horizontal points per boundary-layer thickness) gets
+      a :class:`ResolutionWarning` naming the measure.
+    - ``spinup_time`` (None: 150 free-fall times ``1 / sqrt(Ra Pr)``), ``spinup_seed`` (0):
+      the spin-up of the developed start (``initial_state="developed"``).
     - ``theta_max`` (1.5): theta_c for an action of +-1 (units of Delta T).
     - ``n_act`` ({n_def}), ``n_obs`` ({n_def}): actuator and sensor points per direction (even, >= 4).
     - ``sensor_heights`` ((0.2, 0.5, 0.8)): sensor planes, each in (0, 1).
@@ -969,8 +1195,9 @@ _DOC_COMMON = """
     - ``linear`` (False): drop the nonlinear terms (``RBCPlant(..., linear=True)``: the
       DNS's own linear step, the exact discrete-time linear twin; see ``RBCLinear-v0``).
     - ``reward`` ("nusselt"): "nusselt" or "quadratic" (see Rewards).
-    - ``initial_state`` (None): "rolls" or "modes" (see Starting State); None picks
-      "rolls" for the nonlinear plant and "modes" for the linear one.
+    - ``initial_state`` (None): "rolls", "modes" or "developed" (see Starting State); None
+      picks "rolls" for the nonlinear plant up to Ra = 3e4 (:data:`RA_ROLLS_MAX`),
+      "developed" above, and "modes" for the linear one.
     - ``init_amplitude`` (1e-2): volume rms of theta of the "modes" start.
     - ``random_phase`` (True): draw the roll phase (and the 3D roll orientation) from the
       seed; False starts every seed from the same rolls (only the noise differs).
@@ -1015,6 +1242,10 @@ _DOC_COMMON = """
       flowenvs 0.2 (before, every seed started from the same rolls).  The robustness
       options (``actuator_lag``, ``sensor_noise``, ``sensor_height_error``, ``randomize``,
       ``plant_kwargs``) were added later, off by default: the default env is unchanged.
+      Later still: Ra-dependent presets (grid, step, control interval, episode length), the
+      Ra limits, the ``"developed"`` start (``spinup_time``, ``spinup_seed``), and the roll
+      start of finite walls computed with those walls (before: the isothermal rolls).  At
+      the default Ra (1e4) every number is unchanged.
 """
 
 

@@ -34,6 +34,7 @@ above, bit for bit.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -43,7 +44,9 @@ from ._checks import ParamChecker
 
 __all__ = [
     "RBCParams", "RBCPlant", "RollState", "steady_rolls", "wtheta_system", "RA_C", "K_C",
-    "check_wall", "wall_robin", "conduction_profile",
+    "check_wall", "wall_robin", "conduction_profile", "RA_MAX", "check_rayleigh", "PRESETS_2D",
+    "PRESETS_3D", "Preset", "preset_for", "resolution_check", "spectral_tails", "nusselt_estimate",
+    "DevelopedState", "developed_state", "default_spinup_time", "free_fall_time",
 ]
 
 RA_C = 1707.762
@@ -325,6 +328,8 @@ class RBCPlant:
             params = params.replace(**kw)
         if int(batch) != batch or batch < 1:
             raise ValueError(f"batch must be a positive integer, got {batch!r}")
+        if not linear:
+            check_rayleigh(params.Ra, params.ndim)
         self.params = p = params
         self.batch = int(batch)
         self.linear = bool(linear)
@@ -413,6 +418,8 @@ class RBCPlant:
         """
         Ra = float(Ra)
         new = self.params.replace(Ra=Ra)  # validates
+        if not self.linear:
+            check_rayleigh(Ra, new.ndim)
         r = Ra / self.params.Ra
         n = self.nz
         z = self.cheb.z
@@ -887,7 +894,37 @@ def steady_rolls(
         key = key + (wall_lower, wall_upper)
     if key in _ROLL_CACHE:
         return _ROLL_CACHE[key]
-    dt = _default_dt(Ra) if dt is None else float(dt)
+    if dt is None:
+        # today's step where it works (bit for bit); halved on divergence (higher Ra)
+        dt = _default_dt(Ra)
+        for _ in range(6):
+            try:
+                st = _march_rolls(Ra, Pr, alpha, nz, nx, tol, t_max, dt, progress, wall_lower, wall_upper)
+                break
+            except _RollsDiverged:
+                dt *= 0.5
+        else:
+            raise RuntimeError(
+                f"steady_rolls diverged at Ra={Ra:g}, Pr={Pr:g}, alpha={alpha:g} on {nx} x {nz} down to "
+                f"dt={dt * 2:.3g}; give a smaller dt"
+            )
+    else:
+        try:
+            st = _march_rolls(Ra, Pr, alpha, nz, nx, tol, t_max, float(dt), progress, wall_lower, wall_upper)
+        except _RollsDiverged:
+            raise RuntimeError(
+                f"steady_rolls diverged at Ra={Ra:g}, Pr={Pr:g}, alpha={alpha:g} on {nx} x {nz} with "
+                f"dt={dt:g}; try a smaller dt"
+            ) from None
+    _ROLL_CACHE[key] = st
+    return st
+
+
+class _RollsDiverged(RuntimeError):
+    pass
+
+
+def _march_rolls(Ra, Pr, alpha, nz, nx, tol, t_max, dt, progress, wall_lower, wall_upper) -> RollState:
     plant = RBCPlant(RBCParams(Ra=Ra, Pr=Pr, alpha_x=alpha, nx=nx, nz=nz, dt=dt, scheme="sbdf2",
                                wall_lower=wall_lower, wall_upper=wall_upper))
     n = plant.nz
@@ -906,12 +943,13 @@ def steady_rolls(
         bar = tqdm(total=int(t_max / dt), desc=f"steady rolls Ra={Ra:g}", leave=False)
     try:
         while steps * dt < t_max:
-            plant.step(nsteps=check)
+            with np.errstate(all="ignore"):  # a diverging march is caught just below
+                plant.step(nsteps=check)
             steps += check
             if bar is not None:
                 bar.update(check)
             if not plant.is_finite().all():
-                raise RuntimeError(f"steady_rolls diverged at Ra={Ra}; try a smaller dt")
+                raise _RollsDiverged(f"steady_rolls diverged at Ra={Ra}; try a smaller dt")
             norm = np.linalg.norm(plant.X)
             res = np.linalg.norm(plant.X - prev) / (norm * check * dt)
             prev = plant.X.copy()
@@ -929,5 +967,401 @@ def steady_rolls(
         Ra=float(Ra), Pr=float(Pr), alpha=float(alpha), nx=nx, nz=nz, X=plant.X[0].copy(),
         nusselt=float(nu.mean()), nusselt_walls=(float(nu[0]), float(nu[1])), residual=float(res),
     )
-    _ROLL_CACHE[key] = st
     return st
+
+
+# ----------------------------------------------------------------------------- Ra range, presets
+RA_MAX = {2: 1.0e6, 3: 1.0e5}
+"""Largest Rayleigh number of the nonlinear DNS per dimension (the presets below are
+validated up to there; docs/convection-presets.md).  The linear plant has no limit."""
+
+
+def check_rayleigh(Ra: float, ndim: int, what: str = "Ra") -> None:
+    """Raise ``ValueError`` when ``Ra`` exceeds :data:`RA_MAX` of the ``ndim``-D DNS."""
+    lim = RA_MAX[int(ndim)]
+    if not float(Ra) <= lim * (1.0 + 1e-12):
+        raise ValueError(
+            f"{what}={float(Ra):g} exceeds the supported limit Ra <= {lim:g} of the {ndim}D convection DNS "
+            f"(the resolution presets and time steps are validated up to there; docs/convection-presets.md)"
+        )
+
+
+def free_fall_time(Ra: float, Pr: float) -> float:
+    """Free-fall time ``d / sqrt(g alpha Delta T d) = 1 / sqrt(Ra Pr)`` in diffusion times."""
+    return 1.0 / math.sqrt(float(Ra) * float(Pr))
+
+
+@dataclass(frozen=True)
+class Preset:
+    """One row of the resolution table: used for ``Ra <= Ra_max`` (Pr = 7, Lx = 2 pi).
+
+    ``nx`` (= ``ny`` in 3D) Fourier points and ``nz`` Chebyshev nodes, the solver step
+    ``dt`` and the control interval (solver steps per env step).  An episode is
+    ``episode_steps`` env steps (300: 0.6 diffusion times at the defaults)."""
+
+    Ra_max: float
+    nx: int
+    nz: int
+    dt: float
+    control_interval: int
+    episode_steps: int = 300
+
+    @property
+    def control_dt(self) -> float:
+        return self.dt * self.control_interval
+
+
+PRESETS_2D = (
+    Preset(1.5e4, 64, 33, 4.0e-4, 5),  # today's defaults, bit for bit
+    Preset(3.0e4, 128, 33, 5.0e-5, 20),
+    Preset(6.0e4, 192, 33, 2.5e-5, 30),
+    Preset(1.5e5, 256, 49, 1.0e-5, 50),
+    Preset(4.0e5, 384, 65, 1.5e-6, 200),
+    Preset(1.0e6, 512, 97, 5.0e-7, 400),
+)
+"""2D presets (Lx = 2 pi).  ``dt``: about half the largest step that survives the first
+plume burst from the conduction state (the hardest transient) under zero control in the
+measurements of docs/convection-presets.md; the control interval is about half a
+free-fall time ``1 / sqrt(Ra Pr)`` of the row's largest Ra."""
+
+PRESETS_3D = (
+    Preset(1.5e4, 16, 25, 4.0e-4, 5),  # today's defaults, bit for bit
+    Preset(3.0e4, 32, 33, 1.0e-4, 10),
+    Preset(1.0e5, 48, 49, 1.0e-5, 50),
+)
+"""3D presets (Lx = Ly = 2 pi); see :data:`PRESETS_2D`."""
+
+
+def preset_for(Ra: float, ndim: int = 2, Pr: float = 7.0, Lx: float = 2 * math.pi, Ly: float | None = None) -> dict:
+    """Resolution and step chosen by ``Ra`` (docs/convection-presets.md).
+
+    Returns a dict with ``nx``, ``nz`` (and ``ny`` in 3D), ``dt``, ``control_interval``,
+    ``episode_time`` and the ``row`` (:class:`Preset`).  Rules on top of the table: boxes
+    longer than 2 pi get proportionally more Fourier points (rounded up to even; the first
+    row keeps its grid whatever the box, as before); ``Pr > 7`` shrinks ``dt`` by
+    ``sqrt(7 / Pr)`` (the free-fall velocity ``sqrt(Ra Pr)`` grows) with the control
+    interval scaled to keep the same control time; ``Pr <= 7`` keeps the table's step.
+    Raises ``ValueError`` above :data:`RA_MAX`.
+    """
+    check_rayleigh(Ra, ndim)
+    table = PRESETS_2D if ndim == 2 else PRESETS_3D
+    row = next(r for r in table if float(Ra) <= r.Ra_max * (1 + 1e-12))
+    first = row is table[0]
+
+    def points(L):
+        if first or L is None or L <= 2 * math.pi * (1 + 1e-9):
+            return row.nx
+        return int(2 * math.ceil(row.nx * L / (2 * math.pi) / 2))
+
+    s = min(1.0, math.sqrt(7.0 / float(Pr)))
+    dt = row.dt * s if s < 1.0 else row.dt
+    ci = row.control_interval if s == 1.0 else max(1, int(round(row.control_interval / s)))
+    out = dict(nx=points(Lx), nz=row.nz, dt=dt, control_interval=ci, row=row)
+    if ndim == 3:
+        out["ny"] = points(Ly if Ly is not None else Lx)
+    out["episode_time"] = row.episode_steps * row.control_dt if first else row.episode_steps * ci * dt
+    return out
+
+
+def nusselt_estimate(Ra: float) -> float:
+    """A rough Nu(Ra) of 2D convection for the resolution checks: ``0.138 Ra^0.285``
+    (Johnston & Doering 2009, 2D, no-slip, fixed temperature), at least 1."""
+    return max(1.0, 0.138 * float(Ra) ** 0.285)
+
+
+BL_NODES_MIN = 4
+"""Chebyshev nodes required inside the thermal boundary layer ``1 / (2 Nu)``."""
+BL_POINTS_MIN = 1.5
+"""Horizontal grid points required per boundary-layer thickness (plume stems), 2D."""
+BL_POINTS_MIN_3D = 0.5
+"""The same in 3D, where the presets are coarse by necessity (docs/convection-presets.md)."""
+TAIL_MAX = 1.0e-4
+"""Largest tail of the spectra (last coefficients over the peak) of a resolved state."""
+
+
+def resolution_check(params: RBCParams, Nu: float | None = None) -> list[str]:
+    """A priori resolution measures of a grid for its Ra; returns the failed ones (text).
+
+    ``delta = 1 / (2 Nu)`` with ``Nu`` from :func:`nusselt_estimate` unless given:
+    (1) "thermal boundary layer": at least :data:`BL_NODES_MIN` Chebyshev nodes with
+    ``0 < z <= delta``; (2) "horizontal resolution": at least :data:`BL_POINTS_MIN`
+    (3D: :data:`BL_POINTS_MIN_3D`) Fourier points per ``delta`` in each horizontal direction.  Below onset nothing fails.
+    """
+    if params.Ra <= RA_C:
+        return []
+    Nu = nusselt_estimate(params.Ra) if Nu is None else float(Nu)
+    delta = 0.5 / Nu
+    n = params.nz
+    z = 0.5 * (1.0 - np.cos(np.pi * np.arange(n) / (n - 1)))
+    nodes = int(np.count_nonzero((z > 0) & (z <= delta)))
+    bad = []
+    if nodes < BL_NODES_MIN:
+        bad.append(
+            f"thermal boundary layer: {nodes} Chebyshev nodes inside delta = 1/(2 Nu) = {delta:.3g} "
+            f"(Nu ~ {Nu:.2f}), need >= {BL_NODES_MIN} (raise nz)"
+        )
+    need = BL_POINTS_MIN if params.ndim == 2 else BL_POINTS_MIN_3D
+    for name, npts, L in (("nx", params.nx, params.Lx), ("ny", params.ny, params.Ly)):
+        if npts is None:
+            continue
+        per = delta / (L / npts)
+        if per < need:
+            bad.append(
+                f"horizontal resolution: {per:.2f} points of {name} per boundary-layer thickness {delta:.3g}, "
+                f"need >= {need} (raise {name})"
+            )
+    return bad
+
+
+def spectral_tails(plant: RBCPlant, member: int = 0) -> dict:
+    """Tails of the temperature spectra of one member: ``{"fourier": r_x, "chebyshev": r_z}``
+    (and ``"fourier_y"`` in 3D), each the largest magnitude among the last two resolved
+    coefficients over the peak coefficient (Fourier: max over z of ``|theta_k(z)|``;
+    Chebyshev: coefficients of the nodal profiles, max over the modes).  A resolved state
+    has tails below :data:`TAIL_MAX` (docs/convection-presets.md)."""
+    n = plant.nz
+    th = plant.spectral(plant.X[member : member + 1, :, n:])[0]  # (*mode_shape, nz)
+    act = plant.fourier.active
+    a = np.abs(th) * act[..., None]
+    out = {}
+    if a.ndim == 3:
+        ax, act_x = a.max(axis=(0, 2)), act.any(axis=0)
+    else:
+        ax, act_x = a.max(axis=-1), act
+    last = np.flatnonzero(act_x)[-2:]  # the two highest resolved kx
+    out["fourier"] = float(ax[last].max() / max(ax[1:].max(), 1e-300))
+    if a.ndim == 3:
+        ny = a.shape[0]
+        ay, act_y = a.max(axis=(1, 2))[: ny // 2], act.any(axis=1)[: ny // 2]  # ky >= 0
+        last = np.flatnonzero(act_y)[-2:]
+        out["fourier_y"] = float(ay[last].max() / max(ay[1:].max(), 1e-300))
+    N = n - 1
+    j = np.arange(n)
+    T = np.cos(np.pi * np.outer(j, j) / N)
+    w = np.ones(n)
+    w[[0, -1]] = 0.5
+    c = (T * w) @ th.reshape(-1, n).T * (2.0 / N)  # (n, modes): Chebyshev coefficients
+    c[[0, -1]] *= 0.5
+    cz = np.abs(c).max(axis=1)
+    out["chebyshev"] = float(cz[-2:].max() / max(cz.max(), 1e-300))
+    return out
+
+
+# ----------------------------------------------------------------------------- developed state
+DEVELOPED_VERSION = 1
+"""Version of the developed-state recipe; a change in it (or in the plant's numerics)
+bumps this and old cache entries are rebuilt."""
+
+
+def default_spinup_time(Ra: float, Pr: float) -> float:
+    """Spin-up length of a developed state: 150 free-fall times (diffusion times)."""
+    return 150.0 * free_fall_time(Ra, Pr)
+
+
+@dataclass(frozen=True)
+class DevelopedState:
+    """A developed (time-dependent) convecting state from a seeded spin-up.
+
+    ``X`` (and ``Y`` in 3D) one member's state of an :class:`RBCPlant` with ``params``;
+    ``nusselt_mean`` / ``nusselt_std``: time mean and std of the wall-mean Nu over the last
+    third of the spin-up; ``times`` / ``nusselt``: the record; ``tails``: the spectral
+    tails (:func:`spectral_tails`) of the final state; ``path``: the cache file or None."""
+
+    params: RBCParams
+    t_spin: float
+    seed: int
+    X: np.ndarray = field(repr=False)
+    Y: np.ndarray | None = field(repr=False)
+    nusselt_mean: float
+    nusselt_std: float
+    times: np.ndarray = field(repr=False)
+    nusselt: np.ndarray = field(repr=False)
+    tails: dict
+    path: object = None
+
+
+_DEVELOPED: dict = {}
+
+
+def _state_spec(params: RBCParams, t_spin: float, seed: int, amplitude: float) -> dict:
+    """Every parameter that changes a developed state (the cache key and its check)."""
+    p = params
+    return dict(
+        version=DEVELOPED_VERSION, Ra=p.Ra, Pr=p.Pr, alpha_x=p.alpha_x, alpha_y=p.alpha_y, nx=p.nx,
+        ny=p.ny, nz=p.nz, dt=p.dt, scheme=p.scheme, dealias=p.dealias,
+        wall_lower=None if p.wall_lower is None else list(p.wall_lower),
+        wall_upper=None if p.wall_upper is None else list(p.wall_upper),
+        t_spin=float(t_spin), seed=int(seed), amplitude=float(amplitude),
+    )
+
+
+def load_npz_entry(path, spec: dict, arrays: tuple) -> dict | None:
+    """Read a cache entry written by :func:`save_npz_entry`; ``None`` if absent.  A file that
+    does not load, lacks an array, records another spec or holds non-finite values is
+    reported (``RuntimeWarning``) and treated as absent, so the caller rebuilds it."""
+    import json
+    import warnings
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            got = {k: z[k] for k in arrays if k in z.files}
+        want = json.loads(json.dumps(spec, sort_keys=True, default=float))
+        if meta.get("spec") != want:
+            raise ValueError("its recorded parameters differ from the requested ones (stale entry)")
+        for k in arrays:
+            if k not in got:
+                raise ValueError(f"array {k!r} missing")
+            if got[k].dtype.kind in "fc" and not np.all(np.isfinite(got[k])):
+                raise ValueError(f"array {k!r} is not finite")
+        got["meta"] = meta
+        return got
+    except Exception as e:  # noqa: BLE001  (any unreadable entry is rebuilt, never used)
+        warnings.warn(f"flowenvs cache entry {path} is unusable ({e}); rebuilding it", RuntimeWarning, stacklevel=3)
+        return None
+
+
+def save_npz_entry(path, spec: dict, extra_meta: dict | None = None, **arrays) -> None:
+    """Write a cache entry atomically (a temporary file, then a rename): the arrays plus a
+    JSON ``meta`` holding ``spec`` (checked on load) and ``extra_meta``."""
+    import json
+    import os
+    from pathlib import Path
+
+    from .. import __version__
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    meta = dict(spec=json.loads(json.dumps(spec, sort_keys=True, default=float)), flowenvs=__version__,
+                **(extra_meta or {}))
+    tmp = path.with_name(path.name + f".tmp{os.getpid()}")
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, meta=np.array(json.dumps(meta, sort_keys=True, default=float)), **arrays)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def developed_state(
+    params: RBCParams,
+    t_spin: float | None = None,
+    seed: int = 0,
+    *,
+    amplitude: float = 1.0e-3,
+    cache: bool = True,
+    progress: bool = True,
+) -> DevelopedState:
+    """A developed convecting state: the conduction state plus seeded noise on theta (std
+    ``amplitude`` at the interior nodes), marched without control for ``t_spin`` diffusion
+    times (default :func:`default_spinup_time`, 150 free-fall times) with the plant of
+    ``params`` (its grid, ``dt`` and scheme).
+
+    With ``cache=True`` the result is stored in the user's cache directory
+    (:mod:`flowenvs.cache`, kind ``rbc-developed``, keyed by every parameter that changes
+    the state, :data:`DEVELOPED_VERSION` included) and read back later; a corrupt or stale
+    entry is detected and rebuilt.  ``progress``: a tqdm bar while building.  A spin-up
+    that diverges raises ``RuntimeError`` naming the parameters and grid, and writes no
+    entry.
+    """
+    from ..cache import cache_path
+
+    p = params
+    check_rayleigh(p.Ra, p.ndim)
+    t_spin = default_spinup_time(p.Ra, p.Pr) if t_spin is None else float(t_spin)
+    if not (math.isfinite(t_spin) and t_spin > 0):
+        raise ValueError(f"t_spin must be positive, got {t_spin!r}")
+    spec = _state_spec(p, t_spin, seed, amplitude)
+    key = tuple(sorted((k, str(v)) for k, v in spec.items()))
+    if key in _DEVELOPED:
+        return _DEVELOPED[key]
+    path = cache_path("rbc-developed", spec, create=False) if cache else None
+    arrays = ("X", "times", "nusselt") + (("Y",) if p.ndim == 3 else ())
+    got = load_npz_entry(path, spec, arrays) if cache else None
+    if got is not None:
+        m = got["meta"]
+        st = DevelopedState(
+            params=p, t_spin=t_spin, seed=int(seed), X=got["X"], Y=got.get("Y"),
+            nusselt_mean=float(m["nusselt_mean"]), nusselt_std=float(m["nusselt_std"]),
+            times=got["times"], nusselt=got["nusselt"], tails=dict(m["tails"]), path=path,
+        )
+        _DEVELOPED[key] = st
+        return st
+    st = _spin_up(p, t_spin, int(seed), amplitude, progress)
+    if cache:
+        arr = dict(X=st.X, times=st.times, nusselt=st.nusselt)
+        if st.Y is not None:
+            arr["Y"] = st.Y
+        try:
+            path = cache_path("rbc-developed", spec, create=True)
+            save_npz_entry(path, spec, dict(nusselt_mean=st.nusselt_mean, nusselt_std=st.nusselt_std, tails=st.tails),
+                           **arr)
+            st = replace(st, path=path)
+        except OSError as e:  # an unwritable cache: keep the state in memory, say so
+            import warnings
+
+            warnings.warn(f"could not write the spin-up to the flowenvs cache ({e}); it is kept in memory only",
+                          RuntimeWarning, stacklevel=2)
+    _DEVELOPED[key] = st
+    return st
+
+
+def _grid_text(p: RBCParams) -> str:
+    g = f"{p.nx} x {p.nz}" if p.ndim == 2 else f"{p.nx} x {p.ny} x {p.nz}"
+    return f"Ra={p.Ra:g}, Pr={p.Pr:g}, grid {g} (nx{' x ny' if p.ndim == 3 else ''} x nz), dt={p.dt:g}, {p.scheme}"
+
+
+def _spin_up(p: RBCParams, t_spin: float, seed: int, amplitude: float, progress: bool) -> DevelopedState:
+    plant = RBCPlant(p)
+    rng = np.random.default_rng(seed)
+    n = plant.nz
+    grid = plant.fourier.n
+    f = np.zeros(grid + (n,))
+    f[..., 1:-1] = amplitude * rng.standard_normal(grid + (n - 2,))
+    X = np.zeros((1, plant.n_modes, 2 * n), dtype=complex)
+    X[0, :, n:] = plant.fourier.to_spectral(f, padded=False).reshape(plant.n_modes, n)
+    plant.reset(X)
+    total = int(math.ceil(t_spin / p.dt - 1e-9))
+    chunk = max(1, min(total, int(round(0.5 * free_fall_time(p.Ra, p.Pr) / p.dt))))
+    times, nus = [0.0], [1.0]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=total, desc=f"spin-up Ra={p.Ra:g} {p.nx}x{p.nz}", unit="step", leave=False)
+    done = 0
+    try:
+        while done < total:
+            k = min(chunk, total - done)
+            with np.errstate(all="ignore"):
+                plant.step(None, k)
+            done += k
+            if bar is not None:
+                bar.update(k)
+            ok = bool(plant.is_finite().all()) and float(plant.theta_rms()[0]) < 10.0
+            if ok:
+                with np.errstate(all="ignore"):
+                    ok = float(plant.cfl()[0]) <= 1.0
+            if not ok:
+                raise RuntimeError(
+                    f"the convection spin-up diverged at t={plant.t[0]:.4g} of {t_spin:.4g} ({_grid_text(p)}); "
+                    f"use a smaller dt or a finer grid (the presets of docs/convection-presets.md are safe)"
+                )
+            times.append(float(plant.t[0]))
+            nus.append(float(plant.nusselt()[0].mean()))
+    finally:
+        if bar is not None:
+            bar.close()
+    times, nus = np.array(times), np.array(nus)
+    tail = times >= times[-1] * (2.0 / 3.0)
+    return DevelopedState(
+        params=p, t_spin=t_spin, seed=seed, X=plant.X[0].copy(),
+        Y=None if plant.Y is None else plant.Y[0].copy(),
+        nusselt_mean=float(nus[tail].mean()), nusselt_std=float(nus[tail].std()),
+        times=times, nusselt=nus, tails=spectral_tails(plant), path=None,
+    )

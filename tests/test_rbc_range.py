@@ -1,0 +1,323 @@
+"""Convection from onset to Ra 1e6 (issue 10): presets chosen by Ra, the Ra limits, the
+coarse-grid warning, the developed start and its disk cache (hit, miss, corrupt, stale,
+diverging), finite walls in the roll start, and short runs under zero / random / constant
+actions at moderate Ra.  The heavy checks (the presets at Ra 1e5 and above) are marked
+``expensive``; scripts/rbc_presets_check.py runs them with a log."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import flowenvs  # noqa: F401
+import flowenvs.envs.rbc as envrbc
+import flowenvs.physics.rbc as rbc
+from flowenvs.envs.rbc import RBCSuppress3DConfig, RBCSuppressConfig, ResolutionWarning, prepare
+from flowenvs.physics.rbc import (
+    PRESETS_2D,
+    PRESETS_3D,
+    RBCParams,
+    RBCPlant,
+    developed_state,
+    preset_for,
+    resolution_check,
+    steady_rolls,
+)
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    """A fresh cache dir and empty in-memory caches (and resolution warnings not yet given)."""
+    monkeypatch.setenv("FLOWENVS_CACHE", str(tmp_path))
+    monkeypatch.setattr(rbc, "_DEVELOPED", {})
+    monkeypatch.setattr(envrbc, "_ROLLS", {})
+    monkeypatch.setattr(envrbc, "_WARNED", set())
+    return tmp_path / "v1"
+
+
+# small, cheap developed-state plant (the resolution warning is expected on it)
+TINY = dict(Ra=5e4, nx=16, nz=17, dt=5e-5)
+
+
+# ----------------------------------------------------------------------------- presets
+def test_default_config_unchanged():
+    """The default env is today's, field by field (Ra 1e4: 64 x 33, dt 4e-4, 5, 0.6, rolls)."""
+    c = RBCSuppressConfig()
+    assert (c.nx, c.nz, c.dt, c.control_interval, c.episode_time) == (64, 33, 4e-4, 5, 0.6)
+    assert c.initial_state == "rolls" and c.n_steps == 300
+    c3 = RBCSuppress3DConfig()
+    assert (c3.nx, c3.ny, c3.nz, c3.dt, c3.control_interval, c3.episode_time) == (16, 16, 25, 4e-4, 5, 0.6)
+    cl = envrbc.RBCLinearConfig()
+    assert (cl.nx, cl.nz, cl.dt, cl.control_interval, cl.episode_time) == (4, 17, 4e-4, 5, 0.05)
+    # the linear plant keeps today's step at any Ra (no advective limit)
+    assert envrbc.RBCLinearConfig(Ra=1e5).dt == 4e-4
+
+
+@pytest.mark.parametrize(
+    "Ra, grid, dt, ci",
+    [(1e4, (64, 33), 4e-4, 5), (3e4, (128, 33), 5e-5, 20), (5e4, (192, 33), 2.5e-5, 30),
+     (1e5, (256, 49), 1e-5, 50), (3e5, (384, 65), 1.5e-6, 200), (1e6, (512, 97), 5e-7, 400)],
+)
+def test_presets_by_ra(Ra, grid, dt, ci):
+    c = RBCSuppressConfig(Ra=Ra)
+    assert (c.nx, c.nz) == grid and c.dt == dt and c.control_interval == ci
+    assert c.n_steps == 300
+    assert c.initial_state == ("rolls" if Ra <= 3e4 else "developed")
+    # the control interval is about half a free-fall time of the row's largest Ra
+    row = next(r for r in PRESETS_2D if Ra <= r.Ra_max)
+    assert 0.4 < c.control_dt / rbc.free_fall_time(row.Ra_max, 7.0) < 0.7
+
+
+def test_presets_3d_and_rules():
+    c = RBCSuppress3DConfig(Ra=1e5)
+    assert (c.nx, c.ny, c.nz, c.dt) == (48, 48, 49, 1e-5)
+    # user values win; episode_time follows a user step (300 env steps)
+    c = RBCSuppressConfig(Ra=5e4, dt=1e-5)
+    assert (c.nx, c.nz, c.dt, c.control_interval) == (192, 33, 1e-5, 30)
+    assert math.isclose(c.episode_time, 300 * 30 * 1e-5)
+    # Pr > 7: smaller step, same control time; Pr < 7: the table's step
+    hi, base = preset_for(1e5, 2, 28.0), preset_for(1e5, 2, 7.0)
+    assert math.isclose(hi["dt"], base["dt"] / 2) and hi["control_interval"] == 2 * base["control_interval"]
+    assert preset_for(1e5, 2, 0.71)["dt"] == base["dt"]
+    # a box twice as long gets twice the points (the first row keeps its grid)
+    assert preset_for(1e5, 2, 7.0, Lx=4 * math.pi)["nx"] == 512
+    assert preset_for(1e4, 2, 7.0, Lx=4 * math.pi)["nx"] == 64
+
+
+def test_presets_pass_their_resolution_check():
+    for row in PRESETS_2D:
+        assert resolution_check(RBCParams(Ra=row.Ra_max, nx=row.nx, nz=row.nz)) == []
+    for row in PRESETS_3D:
+        p = RBCParams(Ra=row.Ra_max, nx=row.nx, ny=row.nx, alpha_y=1.0, nz=row.nz)
+        assert resolution_check(p) == []
+
+
+# ----------------------------------------------------------------------------- limits
+def test_ra_limits():
+    with pytest.raises(ValueError, match=r"Ra=2e\+06 exceeds the supported limit Ra <= 1e\+06 of the 2D"):
+        RBCSuppressConfig(Ra=2e6)
+    with pytest.raises(ValueError, match=r"limit Ra <= 100000 of the 3D"):
+        RBCSuppress3DConfig(Ra=1.5e5)
+    with pytest.raises(ValueError, match="exceeds the supported limit"):
+        RBCPlant(RBCParams(Ra=1.1e6))
+    with pytest.raises(ValueError, match="randomize"):
+        RBCSuppressConfig(randomize={"Ra": (1e4, 2e6)})
+    with pytest.raises(ValueError, match="ra_schedule"):
+        RBCSuppressConfig(ra_schedule=((0.1, 3e6),))
+    plant = RBCPlant(RBCParams(Ra=1e4))
+    with pytest.raises(ValueError, match="exceeds the supported limit"):
+        plant.set_rayleigh(5e6)
+    # the linear plant has no limit
+    RBCPlant(RBCParams(Ra=1e7), linear=True)
+    RBCSuppressConfig(Ra=1e6)  # the limit itself is accepted
+
+
+# ----------------------------------------------------------------------------- warning
+def test_coarse_grid_warns_naming_the_measure(monkeypatch):
+    monkeypatch.setattr(envrbc, "_WARNED", set())
+    with pytest.warns(ResolutionWarning, match="horizontal resolution.*raise nx"):
+        RBCSuppressConfig(Ra=1e5, nx=32, nz=65)
+    with pytest.warns(ResolutionWarning, match="thermal boundary layer.*raise nz"):
+        RBCSuppressConfig(Ra=1e6, nx=256, nz=17)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        RBCSuppressConfig(Ra=1e5)  # the preset
+        RBCSuppressConfig(Ra=1e5, nx=256, nz=49)  # the preset's grid, given
+        RBCSuppressConfig()  # the default
+        RBCSuppressConfig(Ra=1e5, nx=32, nz=65)  # warned once per process, not again
+
+
+def test_resolution_check_numbers():
+    """delta = 1/(2 Nu), Nu = 0.138 Ra^0.285: at Ra 1e6 delta = 0.0706; nz = 17 has 2 nodes in it."""
+    assert math.isclose(rbc.nusselt_estimate(1e6), 0.138 * 1e6**0.285)
+    bad = resolution_check(RBCParams(Ra=1e6, nx=256, nz=17))
+    assert len(bad) == 1 and "2 Chebyshev nodes" in bad[0] and "0.0706" in bad[0]
+
+
+def test_spectral_tails_measure():
+    """A smooth single mode has tiny tails; white noise on theta has tails near 1."""
+    p = RBCPlant(RBCParams(Ra=1e4, nx=32, nz=17))
+    z = p.cheb.z
+    X = np.zeros_like(p.X)
+    X[0, 1, p.nz:] = np.sin(np.pi * z)
+    p.reset(X)
+    t = rbc.spectral_tails(p)
+    assert t["chebyshev"] < 1e-4 and t["fourier"] < 1e-12
+    rng = np.random.default_rng(0)
+    X = np.zeros_like(p.X)
+    X[0, 1:, p.nz + 1 : -1] = rng.standard_normal((p.n_modes - 1, p.nz - 2))
+    p.reset(X)
+    t = rbc.spectral_tails(p)
+    assert t["chebyshev"] > 0.1 and t["fourier"] > 0.1
+
+
+# ----------------------------------------------------------------------------- cache
+def test_developed_cache_miss_hit_corrupt_stale(cache, monkeypatch):
+    p = RBCParams(**TINY)
+    d = developed_state(p, 0.04, seed=3, progress=False)
+    assert d.path is not None and d.path.exists() and d.path.parent == cache
+    assert d.nusselt_mean > 1.5  # convecting
+    assert d.path.name.startswith("rbc-developed-")
+    X0 = d.X.copy()
+    # hit: a new process (empty memory cache) reads the file, no spin-up
+    monkeypatch.setattr(rbc, "_DEVELOPED", {})
+    real = rbc._spin_up
+    monkeypatch.setattr(rbc, "_spin_up", lambda *a, **k: pytest.fail("spin-up on a cache hit"))
+    d2 = developed_state(p, 0.04, seed=3, progress=False)
+    assert np.array_equal(d2.X, X0) and d2.nusselt_mean == d.nusselt_mean
+    # another seed is another entry
+    monkeypatch.setattr(rbc, "_spin_up", real)
+    d3 = developed_state(p, 0.04, seed=4, progress=False)
+    assert d3.path != d.path and not np.array_equal(d3.X, X0)
+    # corrupt: detected, reported, rebuilt (deterministic: the same state again)
+    monkeypatch.setattr(rbc, "_DEVELOPED", {})
+    d.path.write_bytes(b"not an npz")
+    with pytest.warns(RuntimeWarning, match="unusable"):
+        d4 = developed_state(p, 0.04, seed=3, progress=False)
+    assert np.array_equal(d4.X, X0)
+    # stale: an entry recording other parameters at that path is rebuilt, never used
+    monkeypatch.setattr(rbc, "_DEVELOPED", {})
+    spec = rbc._state_spec(p, 0.04, 3, 1e-3)
+    rbc.save_npz_entry(d.path, {**spec, "Ra": 6e4}, dict(nusselt_mean=9.0, nusselt_std=0.0, tails={}),
+                       X=np.zeros_like(X0), times=np.zeros(2), nusselt=np.zeros(2))
+    with pytest.warns(RuntimeWarning, match="stale"):
+        d5 = developed_state(p, 0.04, seed=3, progress=False)
+    assert np.array_equal(d5.X, X0) and d5.nusselt_mean != 9.0
+    # a truncated (non-finite) state is rebuilt too
+    monkeypatch.setattr(rbc, "_DEVELOPED", {})
+    bad = X0.copy()
+    bad[0, 0] = np.nan
+    rbc.save_npz_entry(d.path, spec, dict(nusselt_mean=1.0, nusselt_std=0.0, tails={}),
+                       X=bad, times=np.zeros(2), nusselt=np.zeros(2))
+    with pytest.warns(RuntimeWarning, match="not finite"):
+        assert np.array_equal(developed_state(p, 0.04, seed=3, progress=False).X, X0)
+
+
+def test_diverging_spinup_raises_and_leaves_no_entry(cache):
+    p = RBCParams(Ra=1e5, nx=32, nz=17, dt=2e-4)
+    with pytest.raises(RuntimeError, match=r"diverged.*Ra=100000, Pr=7, grid 32 x 17.*dt=0\.0002"):
+        developed_state(p, 0.05, progress=False)
+    assert not cache.exists() or not list(cache.iterdir())
+
+
+def test_prepare_then_env_uses_the_entry(cache, monkeypatch):
+    kw = dict(TINY, spinup_time=0.04, episode_time=10 * 15 * 5e-5, control_interval=15)
+    with pytest.warns(ResolutionWarning, match="horizontal resolution"):
+        path = prepare("RBCSuppress-v0", progress=False, **kw)
+    assert path.exists() and path.parent == cache
+    monkeypatch.setattr(rbc, "_DEVELOPED", {})
+    monkeypatch.setattr(rbc, "_spin_up", lambda *a, **k: pytest.fail("spin-up although prepared"))
+    with pytest.warns(ResolutionWarning, match="spectral tails"):  # the grid itself: warned once already
+        env = gym.make("RBCSuppress-v0", **kw)
+    assert env.unwrapped.config.initial_state == "developed"
+    assert env.unwrapped._task.developed.path == path
+    assert max(env.unwrapped._task.developed.tails.values()) > 1e-4  # 16 x 17 at 5e4: under-resolved
+    o0, _ = env.reset(seed=0)
+    o1, _ = env.reset(seed=1)
+    assert not np.allclose(o0, o1)  # random phase
+    assert env.unwrapped.initial_nusselt > 1.5
+    for _ in range(10):
+        _, r, term, trunc, info = env.step(env.action_space.sample())
+        assert not term
+    assert trunc and np.isfinite(r)
+    # a roll start is prepared on disk too
+    p2 = prepare("RBCSuppress-v0", progress=False, Ra=3e4)
+    assert p2.exists() and p2.name.startswith("rbc-rolls-")
+    assert prepare("RBCLinear-v0") is None
+    with pytest.raises(ValueError, match="not a convection env"):
+        prepare("ChannelDrag-v0")
+
+
+def test_developed_3d_cheap(cache):
+    kw = dict(Ra=5e4, nx=8, nz=13, dt=5e-5, control_interval=10, episode_time=5 * 10 * 5e-5, spinup_time=0.04)
+    with pytest.warns(ResolutionWarning):
+        env = gym.make("RBCSuppress3D-v0", **kw)
+    env.reset(seed=0)
+    assert env.unwrapped.config.initial_state == "developed"
+    for _ in range(5):
+        _, r, term, trunc, info = env.step(env.action_space.sample())
+        assert not term and info["nu_lower"] > 1.0
+
+
+# ----------------------------------------------------------------------------- walls
+def test_roll_start_uses_finite_walls(cache):
+    wall = (0.2, 0.5)
+    c_iso = RBCSuppressConfig()
+    c_w = RBCSuppressConfig(plant_kwargs={"wall_lower": wall})
+    r_iso = envrbc._initial_rolls(c_iso)
+    r_w = envrbc._initial_rolls(c_w)
+    ref = steady_rolls(1e4, 7.0, 3.0, nz=33, nx=22, wall_lower=wall)
+    assert np.array_equal(r_w.X, ref.X)
+    assert abs(r_w.nusselt - r_iso.nusselt) > 0.05  # a poorly conducting wall changes the rolls
+    # the rolls are a fixed point of the finite-wall plant: a short run leaves them be
+    env = gym.make("RBCSuppress-v0", plant_kwargs={"wall_lower": wall}, noise=0.0, random_phase=False,
+                   episode_time=0.02)
+    env.reset(seed=0)
+    nu0 = env.unwrapped.initial_nusselt
+    for _ in range(10):
+        _, _, _, _, info = env.step(np.zeros(env.action_space.shape))
+    assert abs(0.5 * (info["nu_lower"] + info["nu_upper"]) - nu0) < 1e-6
+
+
+def test_roll_onset_check_uses_walls():
+    """Below the isothermal onset of wavenumber 3 nothing convects; a finite wall of low
+    conductivity lowers the onset, so rolls then exist at the same Ra."""
+    Ra = 1900.0  # above Ra_c = 1707.8 of k = 3.12, but the k = 3 onset is about 1709
+    lo = rbc.wtheta_system(Ra, 7.0, np.array([9.0]), rbc.ChebyshevGrid(33, 0.0, 1.0)).eigenvalues(0)[0].real
+    assert lo > 0  # sanity: k = 3 grows at 1900 with isothermal walls
+    Ra = 1650.0
+    iso = envrbc._initial_rolls(RBCSuppressConfig(Ra=Ra))
+    assert iso is None
+    r = envrbc._initial_rolls(RBCSuppressConfig(Ra=Ra, plant_kwargs={"wall_lower": (0.5, 0.2), "wall_upper": (0.5, 0.2)}))
+    assert r is not None and r.nusselt > 1.0
+
+
+# ----------------------------------------------------------------------------- runs
+@pytest.mark.parametrize("action", ["zero", "random", "constant"])
+def test_ra3e4_preset_runs_an_episode(cache, action):
+    """The issue's case: Ra 3e4 diverged within 20 env steps under a constant action on the
+    old grid and step; the preset runs whole episodes (zero, full-amplitude random, constant)."""
+    env = gym.make("RBCSuppress-v0", Ra=3e4)
+    env.reset(seed=0)
+    rng = np.random.default_rng(1)
+    const = np.where(np.arange(32) < 16, 1.0, -1.0).astype(np.float32)
+    n = 0
+    while True:
+        a = {"zero": np.zeros(32), "random": rng.uniform(-1, 1, 32), "constant": const}[action]
+        _, r, term, trunc, info = env.step(a.astype(np.float32))
+        n += 1
+        assert not term, f"diverged after {n} steps (cfl {info['cfl']:.2f})"
+        if trunc:
+            break
+    assert n == 300 and info["cfl"] < 0.8
+
+
+def test_steady_rolls_retries_smaller_dt(monkeypatch):
+    """A default roll step that diverges is halved until the march is stable; the fixed
+    point does not depend on the step (same Nu as today's step to 1e-8)."""
+    ref = steady_rolls(1e4, 7.0, 3.0, nz=17, nx=12)
+    monkeypatch.setattr(rbc, "_ROLL_CACHE", {})
+    monkeypatch.setattr(rbc, "_default_dt", lambda Ra: 2e-2)  # diverges at Ra 1e4
+    st = steady_rolls(1e4, 7.0, 3.0, nz=17, nx=12)
+    assert st.residual < 1e-10 and abs(st.nusselt - ref.nusselt) < 1e-8
+    monkeypatch.setattr(rbc, "_ROLL_CACHE", {})
+    with pytest.raises(RuntimeError, match=r"diverged at Ra=10000, Pr=7, alpha=3 on 12 x 17 with dt=0.05"):
+        steady_rolls(1e4, 7.0, 3.0, nz=17, nx=12, dt=0.05)
+
+
+# ----------------------------------------------------------------------------- heavy
+@pytest.mark.expensive
+@pytest.mark.parametrize("Ra", [1e5, 3e5])
+def test_preset_developed_random_actions(cache, Ra):
+    """The preset's developed start and an episode of full-amplitude random actions."""
+    env = gym.make("RBCSuppress-v0", Ra=Ra)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    for i in range(env.unwrapped.config.n_steps):
+        _, _, term, trunc, info = env.step(rng.uniform(-1, 1, 32).astype(np.float32))
+        assert not term, f"diverged at env step {i}"
+    assert trunc
