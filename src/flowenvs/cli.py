@@ -13,9 +13,10 @@ seeds, and writes tables, plots and a provenance record (:mod:`flowenvs.benchmar
 (actuator lag, sensor noise, sensor-plane height error, Ra +-20%; docs/robustness-env.md).
 
 ``flowenvs prepare ENV_ID [--kw KEY=VALUE ...]`` builds (once, with progress bars) and caches
-the turbulent initial states that the env needs for its box and grid (``ChannelTurbulent-v0``
-with ``--kw box=report``, or another grid); it only reports where they are when they
-already exist (shipped with the package or cached).
+the initial states that the env needs: the turbulent states of a channel box and grid
+(``ChannelTurbulent-v0`` with ``--kw box=report``, or another grid), or the developed
+convecting state of a convection env at high Ra (``RBCSuppress-v0 --kw Ra=1e6``); it only
+reports where they are when they already exist (shipped with the package or cached).
 """
 
 from __future__ import annotations
@@ -188,9 +189,10 @@ def build_parser() -> argparse.ArgumentParser:
     b = _add_benchmark(sub)
     b.add_argument("--opposition-gain", dest="opposition_gain", type=float, default=1.0,
                    help="gain of opposition control, v_w = -gain v(y_d) (default 1)")
-    pr = sub.add_parser("prepare", help="build and cache the turbulent initial states of an env (once)",
-                        description="Build (with progress bars) and cache the turbulent states that ENV_ID needs "
-                                    "for its box and grid; a no-op when they exist (shipped or cached).")
+    pr = sub.add_parser("prepare", help="build and cache the initial states of an env (once)",
+                        description="Build (with progress bars) and cache the initial states that ENV_ID needs "
+                                    "(turbulent channel states for its box and grid; convection rolls or a developed "
+                                    "state at its Ra); a no-op when they exist (shipped or cached).")
     pr.add_argument("env_id")
     pr.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
     pr.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -225,9 +227,24 @@ def prepare_params(env_id: str, kwargs: dict):
 
 
 def _cmd_prepare(args) -> int:
+    import gymnasium as gym
+
+    import flowenvs  # noqa: F401  (registers the ids)
     from .physics.channel_turbulence import turbulent_states
 
-    params = prepare_params(args.env_id, parse_kwargs(args.kw))
+    kwargs = parse_kwargs(args.kw)
+    if args.env_id in gym.registry and str(gym.spec(args.env_id).entry_point).startswith("flowenvs.envs.rbc:"):
+        # convection: rolls or a developed state from a cached spin-up (flowenvs.envs.rbc.prepare)
+        from .envs.rbc import prepare
+
+        t0 = time.perf_counter()
+        path = prepare(args.env_id, progress=not args.quiet, **kwargs)
+        if path is None:
+            print(f"{args.env_id}: its initial state needs nothing built ahead")
+        else:
+            print(f"initial state of {args.env_id} ready in {time.perf_counter() - t0:.0f} s: {path}")
+        return 0
+    params = prepare_params(args.env_id, kwargs)
     grid = f"Re={params.Re:g}, box {params.Lx:.4g} x 2 x {params.Lz:.4g}, grid {params.nx}x{params.ny}x{params.nz}"
     try:
         snap = turbulent_states(params)
