@@ -472,7 +472,7 @@ def states_cache_path(params: ChannelParams, create: bool = False) -> Path:
     return cache_path("channel-states", _states_spec(params), create=create)
 
 
-def turbulent_states(params: ChannelParams, *, build: bool = False, n: int = 6, spacing: float = 50.0,
+def turbulent_states(params: ChannelParams, *, build: bool = False, n: int = 6, spacing: float = 25.0,
                      progress: bool = True) -> Snapshots:
     """Turbulent snapshots for a channel with ``params`` (box, Re and grid).
 
