@@ -30,6 +30,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from channel_spinup import block_spread  # same folder
 
 # Moser, Kim & Mansour 1999, Re_tau = 178.12 (chan180/profiles): y+, U+ (means) and
 # R_uu, R_vv, R_ww, R_uv (reystress) at the same heights
@@ -39,16 +40,6 @@ MKM180_RUU = np.array([0.87690, 3.1074, 5.8261, 7.0531, 6.6864, 5.6373, 4.9093, 
 MKM180_RVV = np.array([1.8650e-3, 1.7023e-2, 6.6952e-2, 0.16551, 0.30396, 0.45163, 0.53880, 0.63686])
 MKM180_RWW = np.array([0.15139, 0.37999, 0.63429, 0.86829, 1.0443, 1.1421, 1.1719, 1.1797])
 MKM180_RUV = np.array([-1.4051e-2, -9.9746e-2, -0.29702, -0.51115, -0.65008, -0.71148, -0.72308, -0.71272])
-
-
-def block_spread(x, n=5):
-    return float(np.std([b.mean() for b in np.array_split(x, n)], ddof=1)) if x.size >= n else float("nan")
-
-
-def cheb_at(y_nodes, f, y):
-    """Polynomial interpolant of nodal values ``f`` (Chebyshev nodes ``y_nodes``) at ``y``."""
-    c = np.polynomial.chebyshev.chebfit(y_nodes, f, y_nodes.size - 1)
-    return np.polynomial.chebyshev.chebval(y, c)
 
 
 def analyse(run: Path) -> dict:
@@ -88,9 +79,10 @@ def analyse(run: Path) -> dict:
         # fold the two walls: lower wall at y = -1 + y+/Re_tau, upper mirrored
         yq = -1 + MKM180_YPLUS / fr["Re_tau"]
 
+        I_lo, I_up = plant.cheb.interpolation_matrix(yq), plant.cheb.interpolation_matrix(-yq)
+
         def fold(f, odd=False):
-            lo = cheb_at(y, f, yq)
-            up = cheb_at(y, f, -yq)
+            lo, up = I_lo @ f, I_up @ f
             return 0.5 * (lo - up) if odd else 0.5 * (lo + up)
 
         U_plus = fold(prof["U"]) / ut

@@ -98,14 +98,6 @@ def seeded_start(plant: ChannelPlant, seed: int, amplitude: float):
     return np.stack(Vs), np.stack(Es)
 
 
-def _cheb_interp(y_from: np.ndarray, y_to: np.ndarray) -> np.ndarray:
-    """Matrix of the polynomial interpolation from Chebyshev nodes ``y_from`` to points ``y_to``."""
-    n = y_from.size
-    T = np.polynomial.chebyshev.chebvander(y_from, n - 1)
-    T2 = np.polynomial.chebyshev.chebvander(y_to, n - 1)
-    return T2 @ np.linalg.inv(T)
-
-
 def interpolate_state(src: ChannelPlant, dst: ChannelPlant) -> tuple[np.ndarray, np.ndarray]:
     """The state of ``src`` on the grid of ``dst`` (same box and Re; 3D): Fourier modes
     copied or truncated (zero-filled where ``dst`` has more), Chebyshev polynomial
@@ -115,7 +107,7 @@ def interpolate_state(src: ChannelPlant, dst: ChannelPlant) -> tuple[np.ndarray,
         raise ValueError("interpolate_state needs two 3D plants of the same box and batch")
     if np.abs(src.wall).max() > 0:
         raise ValueError("interpolate_state needs zero wall velocities")
-    Iy = _cheb_interp(src.y, dst.y)
+    Iy = src.cheb.interpolation_matrix(dst.y)
     nzs, nxs = src.mode_shape
     nzd, nxd = dst.mode_shape
     kx = min(nxs, nxd)
