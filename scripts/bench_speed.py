@@ -207,10 +207,11 @@ def bench_channel(batches, repeats, grids=None):
             if plant.E is not None:
                 t_fft, t_deriv, t_solve = channel_parts(plant, n_inner, repeats)
             rest = t - t_fft - t_solve - t_deriv
-            rows.append(dict(plant=name, grid=grid, batch=B, us_per_step=t * 1e6, us_per_plant_step=t * 1e6 / B,
+            nt = len(plant._work["threads"]) if plant.E is not None else 1
+            rows.append(dict(plant=name, grid=grid, batch=B, threads=nt, us_per_step=t * 1e6, us_per_plant_step=t * 1e6 / B,
                              fft_us=t_fft * 1e6, ratio_to_fft=t / t_fft, env_steps_per_s=float("nan"),
                              solve_us=t_solve * 1e6, deriv_us=t_deriv * 1e6, other_us=rest * 1e6))
-            print(f"{name} {grid} N={B}: {t * 1e3:.1f} ms/step, {t * 1e3 / B:.1f} ms/plant-step; transforms "
+            print(f"{name} {grid} N={B}, {nt} thread(s): {t * 1e3:.1f} ms/step, {t * 1e3 / B:.1f} ms/plant-step; transforms "
                   f"{t_fft * 1e3:.1f} ms, solves {t_solve * 1e3:.1f} ms, y-derivative products {t_deriv * 1e3:.1f} ms, "
                   f"other {rest * 1e3:.1f} ms", flush=True)
     return rows
@@ -221,28 +222,34 @@ def channel_parts(plant, n_inner, repeats):
     the transforms (6 padded inverse and 3 forward 2-direction transforms of the rotational
     term, a few wall-normal levels at a time between the plant's buffers), the y-derivative
     products (the three real matrix products ``D [v | eta]``, ``D^2 v``, ``D (kx H_x + kz H_z)``)
-    and the two implicit solves (v and eta, :class:`~flowenvs.core.imex.SymmetricSolver`)."""
+    and the two implicit solves (v and eta, :class:`~flowenvs.core.imex.SymmetricSolver`), on
+    the threads the step uses (:mod:`flowenvs.core.threads`)."""
+    from flowenvs.core.threads import matmul_columns, run_parts, split_range
+
     f, B, n, m = plant.fourier, plant.batch, plant.ny, plant.n_modes
     w = plant._buffers3d(B)
-    spec, hout, Lf, Lt = w["spec"], w["hout"], w["Lf"], w["Lt"]
-    H = w["H"]
+    Lf, Lt, tws = w["Lf"], w["Lt"], w["threads"]
+    nt = len(tws)
 
-    def transforms():
+    def levels(l0, l1, tw):  # one thread's share of the levels, with its buffers
         for _ in range(B):
-            for l0 in range(0, n, Lf):
-                L = min(n, l0 + Lf) - l0
+            for a in range(l0, l1, Lf):
+                L = min(l1, a + Lf) - a
                 for t0 in range(0, L, Lt):
                     t1 = min(L, t0 + Lt)
-                    f.levels_to_physical(spec[:, t0:t1], w["bin"])
-                    f.levels_to_spectral(H[:, : t1 - t0], w["bout"], hout[:, t0:t1])
+                    f.levels_to_physical(tw["spec"][:, t0:t1], tw["bin"])
+                    f.levels_to_spectral(tw["H"][:, : t1 - t0], tw["bout"], tw["hout"][:, t0:t1])
+
+    def transforms():
+        run_parts(levels, [(a, b, tw) for (a, b), tw in zip(split_range(n, nt), tws)])
 
     D, D2 = plant.cheb.D, plant.cheb.D2
     Xr, DXr, D2Vr, Sr, Gr = (w[k].view(float) for k in ("X", "DX", "D2V", "S", "G"))
 
     def derivatives():
-        np.matmul(D, Xr, out=DXr)
-        np.matmul(D2, Xr[:, :, : 2 * m], out=D2Vr)
-        np.matmul(D, Sr, out=Gr)
+        matmul_columns(D, Xr, DXr, nt)
+        matmul_columns(D2, Xr[:, :, : 2 * m], D2Vr, nt)
+        matmul_columns(D, Sr, Gr, nt)
 
     sch = plant.stepper.scheme
     if sch.kind == "multistep":
@@ -271,15 +278,18 @@ def channel_main(argv=None):
     args = ap.parse_args(argv)
     global CLOCK
     CLOCK = time.process_time if args.clock == "process" else time.perf_counter
+    if args.clock == "process" and os.environ.get("FLOWENVS_THREADS", "auto") != "1":
+        print("note: the process clock adds up the CPU time of every thread: the threaded grids' rows "
+              "are not wall times (FLOWENVS_THREADS=1 for single-thread rows, --clock wall for threaded ones)")
     rows = bench_channel(tuple(args.batches), args.repeats, args.grids)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    lines = ["| plant | grid | N | ms / step | transforms ms | solves ms | y-derivatives ms | other ms "
+    lines = ["| plant | grid | N | threads | ms / step | transforms ms | solves ms | y-derivatives ms | other ms "
              "| step / transforms |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         t, tf, ts, td, to = (r[k] / 1e3 for k in ("us_per_step", "fft_us", "solve_us", "deriv_us", "other_us"))
-        lines.append(f"| {r['plant']} | {r['grid']} | {r['batch']} | {t:.1f} | {tf:.1f} | {ts:.1f} | {td:.1f} | "
+        lines.append(f"| {r['plant']} | {r['grid']} | {r['batch']} | {r['threads']} | {t:.1f} | {tf:.1f} | {ts:.1f} | {td:.1f} | "
                      f"{to:.1f} | {r['ratio_to_fft']:.2f} |")
     (out / "bench_channel.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -19,6 +19,8 @@ import os
 import numpy as np
 import scipy.fft
 
+from .threads import run_parts, split_range, threads_for
+
 __all__ = ["FourierGrid"]
 
 _WORKERS_SETTING = os.environ.get("FLOWENVS_FFT_WORKERS", "auto")
@@ -327,6 +329,11 @@ class LevelProducts:
 
     BLOCK_BYTES = 3 << 18
     """The padded physical fields of one level block, about (``levels=None`` picks the count)."""
+    THREAD_WORK = 1_500_000
+    """Padded physical values of the inputs (all levels) from which the blocks run on threads
+    (:func:`~flowenvs.core.threads.threads_for`): on this 2-core machine two threads took the
+    products of the 48 x 48 x 49 convection step from 22 to 17 ms and gave nothing at
+    32 x 32 x 33 (0.7 of this)."""
 
     def __init__(self, grid: FourierGrid, lead: tuple, n_in: int, n_out: int, nz: int, levels: int | None = None):
         if grid.ndim != 2:
@@ -346,14 +353,27 @@ class LevelProducts:
         self.spec = np.zeros(lead + (n_in, nz, npy, nkx), dtype=complex)
         self.hout = np.empty(lead + (n_out, nz, npy, nkx), dtype=complex)
         self.out = np.zeros(lead + (n_out, ny, nkx, nz), dtype=complex)
-        self.H = np.empty(lead + (n_out, self.levels, npy, npx))
-        self.T = np.empty(lead + (self.levels, npy, npx))
-        self.bin = grid.level_buffers(lead + (n_in,), self.levels)
-        self.bout = grid.level_buffers(lead + (n_out,), self.levels)
         self.n_modes = ny * nkx
+        # the level blocks in one contiguous run per thread, each thread with its own work
+        # buffers (the blocks are independent: the same results whatever the split)
+        blocks = [(l0, min(nz, l0 + levels)) for l0 in range(0, nz, levels)]
+        nt = threads_for(int(np.prod(lead)) * n_in * nz * npy * npx, threshold=self.THREAD_WORK)
+        self.shares = []
+        for b0, b1 in split_range(len(blocks), nt):
+            self.shares.append((blocks[b0:b1], dict(
+                H=np.empty(lead + (n_out, self.levels, npy, npx)), T=np.empty(lead + (self.levels, npy, npx)),
+                bin=grid.level_buffers(lead + (n_in,), self.levels), bout=grid.level_buffers(lead + (n_out,), self.levels))))
+
+    def _blocks(self, blocks, buf, product):
+        g = self.grid
+        for l0, l1 in blocks:
+            P = g.levels_to_physical(self.spec[..., l0:l1, :, :], buf["bin"])
+            H = buf["H"][..., : l1 - l0, :, :]
+            product(P, H, buf["T"][..., : l1 - l0, :, :])
+            g.levels_to_spectral(H, buf["bout"], self.hout[..., l0:l1, :, :])
 
     def __call__(self, S: np.ndarray, product) -> np.ndarray:
-        g, nz, Lb = self.grid, self.nz, self.levels
+        g, nz = self.grid, self.nz
         ny, nkx = g.mode_shape
         lead = S.shape[:-2]
         S5 = S.reshape(lead + (ny, nkx, nz))
@@ -361,12 +381,7 @@ class LevelProducts:
         perm = tuple(range(a)) + (a + 2, a, a + 1)
         for src, dst in self.rows_in:  # (..., rows, nkx, nz) -> (..., nz, rows, nkx)
             self.spec[..., dst, :] = S5[..., src, :, :].transpose(perm)
-        for l0 in range(0, nz, Lb):
-            l1 = min(nz, l0 + Lb)
-            P = g.levels_to_physical(self.spec[..., l0:l1, :, :], self.bin)
-            H = self.H[..., : l1 - l0, :, :]
-            product(P, H, self.T[..., : l1 - l0, :, :])
-            g.levels_to_spectral(H, self.bout, self.hout[..., l0:l1, :, :])
+        run_parts(self._blocks, [(blocks, buf, product) for blocks, buf in self.shares])
         back = tuple(range(a)) + (a + 1, a + 2, a)
         for src, dst in self.rows_out:  # (..., nz, rows, nkx) -> (..., rows, nkx, nz)
             self.out[..., src, :, :] = self.hout[..., dst, :].transpose(back)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .blocks import GroupedBlocks, apply_blocks, split_complex
+from .threads import run_parts, split_range, threads_for
 from .schemes import PUBLIC_SCHEMES, SCHEMES, MultistepScheme, RungeKuttaScheme, get_scheme  # noqa: F401
 
 __all__ = [
@@ -145,8 +146,23 @@ class SymmetricSolver:
     def __call__(self, x: np.ndarray) -> np.ndarray:
         B, m, n = x.shape
         out = np.empty((B, m, n), dtype=complex)
+        nt = threads_for(x.size * n, threshold=2_000_000)
+        run_parts(self._solve_share, [(x, out, t, nt) for t in range(nt)])
+        return out
+
+    def _solve_share(self, x: np.ndarray, out: np.ndarray, share: int, shares: int) -> None:
+        """The modes of share ``share`` of ``shares`` (a contiguous range of the representatives
+        of every group) of ``x`` into ``out``: each mode's products are the same whatever the
+        split."""
+        B, m, n = x.shape
         h, odd = self.h, self.odd
-        for blocks, cols in self.groups:
+        for blocks_all, cols_all in self.groups:
+            ranges = split_range(cols_all.shape[0], shares)
+            if share >= len(ranges):
+                continue
+            r0, r1 = ranges[share]
+            cols = cols_all[r0:r1]
+            blocks = [(W[r0:r1], cplx) for W, cplx in blocks_all]
             rs, size = cols.shape
             c = size * B
             flat = cols.reshape(-1)
@@ -182,7 +198,6 @@ class SymmetricSolver:
                     if odd:
                         d[..., h] = e[..., h]
             out[:, flat] = ys
-        return out
 
 
 @dataclass

@@ -51,6 +51,7 @@ import numpy as np
 
 from ..core import BlockStepper, ChebyshevGrid
 from ..core.chebyshev import rmul
+from ..core.threads import matmul_columns, run_parts, split_range, threads_for
 from .channel_budget import D_LAMINAR, FLUX, WALL_LAYER_LIMIT, ChannelBudget  # noqa: F401
 from .channel_operators import BaseFlow, coupled_system, laminar_base, vorticity_systems  # noqa: F401
 from .channel_params import ChannelParams
@@ -415,106 +416,22 @@ class ChannelPlant(ChannelBudget, SpectralPlant):
         * ``h_v = -i D (kx H_x + kz H_z) - k^2 H_y`` is one more real product, and the results
           are transposed back.
         """
-        f = self.fourier
         B, m, n = V.shape
         w = self._buffers3d(B)
         c = self.cheb
-        fac = self._fac3d
-        ax, az, kx, kz, mk2 = fac["ax"], fac["az"], fac["kx"], fac["kz"], fac["mk2"]
         X, DX, D2V = w["X"], w["DX"], w["D2V"]
         np.copyto(X[:, :, :m], V.transpose(0, 2, 1))
         np.copyto(X[:, :, m:], E.transpose(0, 2, 1))
         Xr, DXr, D2Vr = X.view(float), DX.view(float), D2V.view(float)
-        np.matmul(c.D, Xr, out=DXr)  # D v, D eta
-        np.matmul(c.D2, Xr[:, :, : 2 * m], out=D2Vr)  # D^2 v
-        m2 = 2 * m
-        Sc, Tc, HyN, MvTr, Hm = w["S"], w["T"], w["HyN"].view(float), w["MvT"].view(float), w["Hm"]
-        F, tmp, spec, Hc, hout = w["F"], w["tmp"], w["spec"], w["Hc"], w["hout"]
-        Ff, tf, Hcf = F.view(float), tmp.view(float), Hc.view(float)
-        bin_, bout, Hp, ptmp = w["bin"], w["bout"], w["H"], w["ptmp"]
-        s_lo, d_lo, s_hi, d_hi = f.pad_rows()
-        shape_f = f.mode_shape
-        Lf, Lt = w["Lf"], w["Lt"]
-        for b in range(B):
-            for l0 in range(0, n, Lf):
-                l1 = min(n, l0 + Lf)
-                L = l1 - l0
-                sl = slice(l0, l1)
-                v, e = Xr[b, sl, :m2], Xr[b, sl, m2:]
-                dv, de, d2v = DXr[b, sl, :m2], DXr[b, sl, m2:], D2Vr[b, sl]
-                tu, tw, tx, tz, t = Ff[0, :L], Ff[1, :L], Ff[2, :L], Ff[3, :L], tf[:L]
-                # u, w, omega_x, omega_z over i (the mean modes are set below)
-                np.multiply(dv, ax, out=tu)
-                np.multiply(e, az, out=t)
-                tu -= t
-                np.multiply(dv, az, out=tw)
-                np.multiply(e, ax, out=t)
-                tw += t
-                np.multiply(d2v, az, out=tx)
-                np.multiply(de, ax, out=t)
-                tx += t
-                np.multiply(v, kz, out=t)
-                tx -= t
-                np.multiply(v, kx, out=tz)
-                np.multiply(d2v, ax, out=t)
-                tz -= t
-                np.multiply(de, az, out=t)
-                tz += t
-                # into the padded spectra (times i): u, v, w, omega_x, omega_y = eta, omega_z
-                sp = spec[:, :L]
-                Fs = F[:, :L].reshape((4, L) + shape_f)
-                for i, src in ((0, Fs[0]), (2, Fs[1]), (3, Fs[2]), (5, Fs[3])):
-                    for s_, d_ in ((s_lo, d_lo), (s_hi, d_hi)):
-                        np.negative(src.imag[:, s_], out=sp[i].real[:, d_])
-                        sp[i].imag[:, d_] = src.real[:, s_]
-                for i, src in ((1, X[b, sl, :m]), (4, X[b, sl, m:])):
-                    src = src.reshape((L,) + shape_f)
-                    sp[i, :, d_lo] = src[:, s_lo]
-                    sp[i, :, d_hi] = src[:, s_hi]
-                # mean modes: U', 0, W', dW'/dy, 0, -dU'/dy
-                for i, val in ((0, X[b, sl, 0]), (2, X[b, sl, m]), (3, DX[b, sl, m]), (5, -DX[b, sl, 0]),
-                               (1, 0.0), (4, 0.0)):
-                    sp[i, :, 0, 0] = val
-                for t0 in range(0, L, Lt):
-                    t1 = min(L, t0 + Lt)
-                    P = f.levels_to_physical(sp[:, t0:t1], bin_)
-                    k = t1 - t0
-                    pu, pv, pw, pox, poy, poz = P
-                    H, pt = Hp[:, :k], ptmp[:k]
-                    for j, (a1, b1, a2, b2) in enumerate(((pv, poz, pw, poy), (pw, pox, pu, poz), (pu, poy, pv, pox))):
-                        np.multiply(a1, b1, out=H[j])
-                        np.multiply(a2, b2, out=pt)
-                        H[j] -= pt
-                    f.levels_to_spectral(H, bout, hout[:, t0:t1])
-                # the stored modes of H (Nyquist row zero)
-                hc = Hc[:, :L].reshape((3, L) + shape_f)
-                ho = hout[:, :L]
-                hc[:, :, s_lo] = ho[:, :, d_lo]
-                hc[:, :, s_hi] = ho[:, :, d_hi]
-                Hx, Hy, Hz = Hcf[0, :L], Hcf[1, :L], Hcf[2, :L]
-                Hm[b, sl, 0] = Hc[0, :L, 0]
-                Hm[b, sl, 1] = Hc[2, :L, 0]
-                # levels-first results, the factors i applied as swaps:
-                # h_v = -i D (kx H_x + kz H_z) - k^2 H_y, h_eta + lift-up = i (kz H_x - kx H_z - kz U' v)
-                tc = tmp[:L]
-                np.multiply(Hy, mk2, out=HyN[b, sl])
-                np.multiply(Hx, kx, out=t)
-                np.multiply(Hz, kz, out=tu)
-                t += tu
-                np.copyto(Sc[b, sl].real, tc.imag)  # -i (kx H_x + kz H_z)
-                np.negative(tc.real, out=Sc[b, sl].imag)
-                np.multiply(Hx, kz, out=t)
-                np.multiply(Hz, kx, out=tu)
-                t -= tu
-                np.multiply(v, self._lift_t2[sl], out=tu)  # the lift-up coupling, over i
-                t += tu
-                np.negative(tc.imag, out=Tc[b, sl].real)
-                np.copyto(Tc[b, sl].imag, tc.real)
-                # lap v = D^2 v - k^2 v
-                np.multiply(v, mk2, out=MvTr[b, sl])
-                MvTr[b, sl] += d2v
+        nt = len(w["threads"])
+        matmul_columns(c.D, Xr, DXr, nt)  # D v, D eta
+        matmul_columns(c.D2, Xr[:, :, : 2 * m], D2Vr, nt)  # D^2 v
+        # the wall-normal levels in one contiguous range per thread (each level's work is
+        # independent of the others'; the same operations whatever the split)
+        run_parts(self._levels3d, [(B, l0, l1, tw) for (l0, l1), tw in zip(split_range(n, nt), w["threads"])])
+        Sc, Tc, Hm = w["S"], w["T"], w["Hm"]
         G = w["G"]
-        np.matmul(c.D, Sc.view(float), out=G.view(float))
+        matmul_columns(c.D, Sc.view(float), G.view(float), nt)
         # fresh results (the stepper keeps them as history)
         Nv, Ne, Mv = np.empty_like(V), np.empty_like(V), np.empty_like(V)
         np.add(G.transpose(0, 2, 1), w["HyN"].transpose(0, 2, 1), out=Nv)
@@ -525,11 +442,108 @@ class ChannelPlant(ChannelBudget, SpectralPlant):
         Mv[:, 0] = V[:, 0]  # U' itself in the mean mode
         return Nv, Ne, Mv
 
+    def _levels3d(self, B, lev0, lev1, bufs):
+        """The work of :meth:`_nonlinear3d` on the levels ``lev0 <= l < lev1`` of the ``B``
+        members, ``Lf`` levels at a time, with one thread's own buffers ``bufs`` (:meth:`_buffers3d`)."""
+        f = self.fourier
+        w = self._work
+        m = self.n_modes
+        m2 = 2 * m
+        fac = self._fac3d
+        ax, az, kx, kz, mk2 = fac["ax"], fac["az"], fac["kx"], fac["kz"], fac["mk2"]
+        X, DX = w["X"], w["DX"]
+        Xr, DXr, D2Vr = X.view(float), DX.view(float), w["D2V"].view(float)
+        Sc, Tc, HyN, MvTr, Hm = w["S"], w["T"], w["HyN"].view(float), w["MvT"].view(float), w["Hm"]
+        F, tmp, spec, Hc, hout = bufs["F"], bufs["tmp"], bufs["spec"], bufs["Hc"], bufs["hout"]
+        Ff, tf, Hcf = F.view(float), tmp.view(float), Hc.view(float)
+        bin_, bout, Hp, ptmp = bufs["bin"], bufs["bout"], bufs["H"], bufs["ptmp"]
+        s_lo, d_lo, s_hi, d_hi = f.pad_rows()
+        shape_f = f.mode_shape
+        Lf, Lt = w["Lf"], w["Lt"]
+        for b, l0 in ((b, l0) for b in range(B) for l0 in range(lev0, lev1, Lf)):
+            l1 = min(lev1, l0 + Lf)
+            L = l1 - l0
+            sl = slice(l0, l1)
+            v, e = Xr[b, sl, :m2], Xr[b, sl, m2:]
+            dv, de, d2v = DXr[b, sl, :m2], DXr[b, sl, m2:], D2Vr[b, sl]
+            tu, tw, tx, tz, t = Ff[0, :L], Ff[1, :L], Ff[2, :L], Ff[3, :L], tf[:L]
+            # u, w, omega_x, omega_z over i (the mean modes are set below)
+            np.multiply(dv, ax, out=tu)
+            np.multiply(e, az, out=t)
+            tu -= t
+            np.multiply(dv, az, out=tw)
+            np.multiply(e, ax, out=t)
+            tw += t
+            np.multiply(d2v, az, out=tx)
+            np.multiply(de, ax, out=t)
+            tx += t
+            np.multiply(v, kz, out=t)
+            tx -= t
+            np.multiply(v, kx, out=tz)
+            np.multiply(d2v, ax, out=t)
+            tz -= t
+            np.multiply(de, az, out=t)
+            tz += t
+            # into the padded spectra (times i): u, v, w, omega_x, omega_y = eta, omega_z
+            sp = spec[:, :L]
+            Fs = F[:, :L].reshape((4, L) + shape_f)
+            for i, src in ((0, Fs[0]), (2, Fs[1]), (3, Fs[2]), (5, Fs[3])):
+                for s_, d_ in ((s_lo, d_lo), (s_hi, d_hi)):
+                    np.negative(src.imag[:, s_], out=sp[i].real[:, d_])
+                    sp[i].imag[:, d_] = src.real[:, s_]
+            for i, src in ((1, X[b, sl, :m]), (4, X[b, sl, m:])):
+                src = src.reshape((L,) + shape_f)
+                sp[i, :, d_lo] = src[:, s_lo]
+                sp[i, :, d_hi] = src[:, s_hi]
+            # mean modes: U', 0, W', dW'/dy, 0, -dU'/dy
+            for i, val in ((0, X[b, sl, 0]), (2, X[b, sl, m]), (3, DX[b, sl, m]), (5, -DX[b, sl, 0]),
+                           (1, 0.0), (4, 0.0)):
+                sp[i, :, 0, 0] = val
+            for t0 in range(0, L, Lt):
+                t1 = min(L, t0 + Lt)
+                P = f.levels_to_physical(sp[:, t0:t1], bin_)
+                k = t1 - t0
+                pu, pv, pw, pox, poy, poz = P
+                H, pt = Hp[:, :k], ptmp[:k]
+                for j, (a1, b1, a2, b2) in enumerate(((pv, poz, pw, poy), (pw, pox, pu, poz), (pu, poy, pv, pox))):
+                    np.multiply(a1, b1, out=H[j])
+                    np.multiply(a2, b2, out=pt)
+                    H[j] -= pt
+                f.levels_to_spectral(H, bout, hout[:, t0:t1])
+            # the stored modes of H (Nyquist row zero)
+            hc = Hc[:, :L].reshape((3, L) + shape_f)
+            ho = hout[:, :L]
+            hc[:, :, s_lo] = ho[:, :, d_lo]
+            hc[:, :, s_hi] = ho[:, :, d_hi]
+            Hx, Hy, Hz = Hcf[0, :L], Hcf[1, :L], Hcf[2, :L]
+            Hm[b, sl, 0] = Hc[0, :L, 0]
+            Hm[b, sl, 1] = Hc[2, :L, 0]
+            # levels-first results, the factors i applied as swaps:
+            # h_v = -i D (kx H_x + kz H_z) - k^2 H_y, h_eta + lift-up = i (kz H_x - kx H_z - kz U' v)
+            tc = tmp[:L]
+            np.multiply(Hy, mk2, out=HyN[b, sl])
+            np.multiply(Hx, kx, out=t)
+            np.multiply(Hz, kz, out=tu)
+            t += tu
+            np.copyto(Sc[b, sl].real, tc.imag)  # -i (kx H_x + kz H_z)
+            np.negative(tc.real, out=Sc[b, sl].imag)
+            np.multiply(Hx, kz, out=t)
+            np.multiply(Hz, kx, out=tu)
+            t -= tu
+            np.multiply(v, self._lift_t2[sl], out=tu)  # the lift-up coupling, over i
+            t += tu
+            np.negative(tc.imag, out=Tc[b, sl].real)
+            np.copyto(Tc[b, sl].imag, tc.real)
+            # lap v = D^2 v - k^2 v
+            np.multiply(v, mk2, out=MvTr[b, sl])
+            MvTr[b, sl] += d2v
+
     def _buffers3d(self, B):
         """Work buffers of the 3D explicit terms for batch size ``B`` (kept between steps:
         fresh multi-megabyte arrays cost page faults comparable to the transforms)."""
+        nt = threads_for(B * self.ny * self.n_modes, threshold=30_000)
         bufs = getattr(self, "_work", None)
-        if bufs is not None and bufs["B"] == B:
+        if bufs is not None and bufs["B"] == B and len(bufs["threads"]) == nt:
             return bufs
         f, n, m = self.fourier, self.ny, self.n_modes
         npy, npx = f.npad
@@ -538,14 +552,17 @@ class ChannelPlant(ChannelBudget, SpectralPlant):
         Lt = int(max(1, min(n, 1_000_000 // per_level)))
         Lf = int(min(n, max(Lt, 16)))
         cz = lambda *s: np.zeros(s, dtype=complex)  # noqa: E731
-        bufs = dict(
-            B=B, Lf=Lf, Lt=Lt,
-            X=cz(B, n, 2 * m), DX=cz(B, n, 2 * m), D2V=cz(B, n, m), G=cz(B, n, m),
-            S=cz(B, n, m), T=cz(B, n, m), HyN=cz(B, n, m), MvT=cz(B, n, m), Hm=cz(B, n, 2),
+        # each thread's own work buffers (one set per thread, :meth:`_levels3d`)
+        per_thread = [dict(
             F=cz(4, Lf, m), tmp=cz(Lf, m), spec=cz(6, Lf, npy, f.nkx), Hc=cz(3, Lf, m),
             hout=cz(3, Lf, npy, f.nkx),
             bin=f.level_buffers((6,), Lt), bout=f.level_buffers((3,), Lt),
             H=np.zeros((3, Lt, npy, npx)), ptmp=np.zeros((Lt, npy, npx)),
+        ) for _ in range(nt)]
+        bufs = dict(
+            B=B, Lf=Lf, Lt=Lt, threads=per_thread,
+            X=cz(B, n, 2 * m), DX=cz(B, n, 2 * m), D2V=cz(B, n, m), G=cz(B, n, m),
+            S=cz(B, n, m), T=cz(B, n, m), HyN=cz(B, n, m), MvT=cz(B, n, m), Hm=cz(B, n, 2),
         )
         self._work = bufs
         return bufs

@@ -1,0 +1,99 @@
+"""Threads for the independent parts of one step (blocks of wall-normal levels, groups of
+modes): numpy's element-wise operations, its FFTs and BLAS release the GIL, so on a
+multi-core machine a few threads of one process share the work of one large step.
+
+The split changes no result: every part does exactly the operations it would do on one
+thread, on its own slice (the results are the same bit for bit; tests/test_threads.py; matrix
+products are split at block edges of the BLAS kernels, :data:`COLUMN_ALIGN`).
+
+``FLOWENVS_THREADS``: an integer, or ``auto`` (the default): up to 2 threads (the cores
+this process may use, at most 2) for steps large enough that the threads pay off, one
+otherwise.  Set it to 1 where processes already share the cores (several env workers).
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+__all__ = ["threads_for", "limit_auto", "run_parts", "split_range", "matmul_columns"]
+
+_SETTING = os.environ.get("FLOWENVS_THREADS", "auto")
+_AUTO_MAX = 2
+_pool: ThreadPoolExecutor | None = None
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def limit_auto(n: int) -> None:
+    """At most ``n`` threads under ``auto`` (an explicit ``FLOWENVS_THREADS`` is kept): for
+    worker processes that each already take a core."""
+    global _AUTO_MAX
+    _AUTO_MAX = max(1, int(n))
+
+
+def threads_for(work: int, threshold: int = 100_000) -> int:
+    """Threads for a step of ``work`` elements (``threshold`` or more: threaded)."""
+    if _SETTING != "auto":
+        n = int(_SETTING)
+        if n < 1:
+            raise ValueError(f"FLOWENVS_THREADS must be a positive integer or 'auto', got {_SETTING!r}")
+        return n
+    if work < threshold:
+        return 1
+    return max(1, min(_AUTO_MAX, _cores()))
+
+
+def split_range(n: int, parts: int, align: int = 1) -> list[tuple[int, int]]:
+    """``[0, n)`` as ``parts`` contiguous ranges as even as they go, the inner edges at
+    multiples of ``align`` (empty ranges dropped)."""
+    parts = max(1, min(int(parts), n))
+    edges = [0] + [min(n, align * round(i * n / parts / align)) for i in range(1, parts)] + [n]
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def run_parts(fn, args: list) -> None:
+    """``fn(*a)`` for every tuple ``a`` of ``args``: the first on this thread, the others on
+    the pool's; re-raises the first error.  One part: a plain call."""
+    global _pool
+    if len(args) == 1:
+        fn(*args[0])
+        return
+    if _pool is None or _pool._max_workers < len(args) - 1:
+        _pool = ThreadPoolExecutor(max_workers=len(args) - 1, thread_name_prefix="flowenvs")
+    futures = [_pool.submit(fn, *a) for a in args[1:]]
+    err = None
+    try:
+        fn(*args[0])
+    except BaseException as e:  # wait for the others before raising
+        err = e
+    for f in futures:
+        try:
+            f.result()
+        except BaseException as e:
+            err = err or e
+    if err is not None:
+        raise err
+
+
+COLUMN_ALIGN = 64
+"""Edges of the column shares of :func:`matmul_columns`: BLAS kernels work on blocks of a few
+columns and may round a block's remainder differently, so a share starts at a multiple of a
+block (with OpenBLAS the products are then the same bit for bit; tests/test_threads.py)."""
+
+
+def matmul_columns(A, X, out, parts: int):
+    """``np.matmul(A, X, out=out)`` with the columns (last axis) of ``X`` and ``out`` in
+    ``parts`` contiguous shares (edges at multiples of :data:`COLUMN_ALIGN`), one per thread."""
+    if parts <= 1:
+        return np.matmul(A, X, out=out)
+    run_parts(lambda a, b: np.matmul(A, X[..., a:b], out=out[..., a:b]),
+              split_range(X.shape[-1], parts, COLUMN_ALIGN))
+    return out

@@ -1,0 +1,87 @@
+"""Threads inside one step (flowenvs.core.threads): the split changes no result, bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flowenvs.core import threads
+from flowenvs.physics.channel import ChannelParams, ChannelPlant
+
+
+def test_split_range_covers_the_range_in_even_shares():
+    for n, parts in ((97, 2), (10, 3), (3, 5), (1, 1)):
+        r = threads.split_range(n, parts)
+        assert r[0][0] == 0 and r[-1][1] == n and all(a[1] == b[0] for a, b in zip(r[:-1], r[1:]))
+        sizes = [b - a for a, b in r]
+        assert max(sizes) - min(sizes) <= 1 and len(r) == min(parts, n)
+
+
+def test_run_parts_runs_every_part_and_reraises():
+    seen = []
+    threads.run_parts(lambda i: seen.append(i), [(i,) for i in range(3)])
+    assert sorted(seen) == [0, 1, 2]
+
+    def fail(i):
+        if i == 1:
+            raise KeyError("part 1")
+
+    with pytest.raises(KeyError, match="part 1"):
+        threads.run_parts(fail, [(0,), (1,)])
+
+
+def test_bad_setting_is_refused(monkeypatch):
+    monkeypatch.setattr(threads, "_SETTING", "0")
+    with pytest.raises(ValueError, match="FLOWENVS_THREADS"):
+        threads.threads_for(10**9)
+
+
+def _run(monkeypatch, setting, batch):
+    monkeypatch.setattr(threads, "_SETTING", setting)
+    p = ChannelParams(nx=16, ny=33, nz=16, Re=2000.0, alpha=0.5, beta=1.5, dt=0.005)
+    pl = ChannelPlant(p, batch=batch)
+    V, E = pl.random_perturbation(np.random.default_rng(1), amplitude=0.1, kmax=4)
+    pl.reset(V, E)
+    wall = np.random.default_rng(2).standard_normal((batch, 2) + tuple(pl.mode_shape)) * 0.01
+    pl.step(wall, nsteps=4)
+    return pl
+
+
+@pytest.mark.parametrize("batch", [1, 2])
+def test_threaded_channel_step_is_the_single_thread_step_bit_for_bit(monkeypatch, batch):
+    one = _run(monkeypatch, "1", batch)
+    three = _run(monkeypatch, "3", batch)  # an odd split: 33 levels in 11s, and 3 shares of the solves
+    assert len(three._work["threads"]) == 3 and len(one._work["threads"]) == 1
+    assert np.abs(one.V).max() > 1e-3  # the state moved
+    assert np.array_equal(one.V, three.V) and np.array_equal(one.E, three.E)
+
+
+def test_column_shares_of_a_product_are_the_whole_product_bit_for_bit():
+    rng = np.random.default_rng(0)
+    for n, cols in ((33, 512), (65, 2176), (97, 8448), (33, 1001)):
+        A, X = rng.standard_normal((n, n)), rng.standard_normal((2, n, cols))
+        whole = np.matmul(A, X)
+        for parts in (2, 3, 4):
+            out = np.empty_like(whole)
+            threads.matmul_columns(A, X, out, parts)
+            assert np.array_equal(whole, out), (n, cols, parts)
+    assert threads.split_range(512, 3, 64) == [(0, 192), (192, 320), (320, 512)]
+
+
+def test_threaded_convection_products_are_the_single_thread_ones_bit_for_bit(monkeypatch):
+    from flowenvs.core.fourier import LevelProducts
+    from flowenvs.physics.rbc import RBCParams, RBCPlant
+
+    out = []
+    for setting in ("1", "2"):
+        monkeypatch.setattr(threads, "_SETTING", setting)
+        monkeypatch.setattr(LevelProducts, "THREAD_WORK", 0)
+        pl = RBCPlant(RBCParams(Ra=5e3, nx=16, ny=16, alpha_y=1.0, nz=17, dt=4e-4), batch=2)
+        X = pl.X.copy()
+        X[:, 1:] += 1e-2 * np.random.default_rng(0).standard_normal(X[:, 1:].shape)
+        pl.reset(X=X)
+        pl.step(None, nsteps=4)
+        lp = next(b["lp"] for k, b in pl._buf.items() if k[0] == "3d")
+        out.append((len(lp.shares), pl.X.copy()))
+    assert out[0][0] == 1 and out[1][0] == 2
+    assert np.abs(out[0][1]).max() > 1e-3 and np.array_equal(out[0][1], out[1][1])
