@@ -54,7 +54,7 @@ TRAIN_SEEDS_FROM = 1_000_000
 ``TRAIN_SEEDS_FROM + 1000 S + i`` (then each member's own stream goes on), so no training
 episode starts where the benchmark's evaluation seeds (0, 1, 2, ...) or this script's
 final evaluation (``10000 + S ...``) do."""
-_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs", "multiagent")
+_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs", "multiagent", "common_starts")
 
 
 # ----------------------------------------------------------------------------- config
@@ -76,6 +76,7 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
         "timesteps": int(raw.get("timesteps", 10_000)),
         "vecnormalize": raw.get("vecnormalize", None),
         "multiagent": raw.get("multiagent", None),
+        "common_starts": bool(raw.get("common_starts", False)),
     }
     for k in _SECTION_KEYS:
         if k in sec:
@@ -88,6 +89,9 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
     elif not cfg["vecnormalize"]:
         cfg["vecnormalize"] = None
     cfg["multiagent"] = dict(cfg["multiagent"]) if cfg["multiagent"] else None
+    cfg["common_starts"] = bool(cfg["common_starts"])
+    if cfg["common_starts"] and algo != "ars":
+        raise ValueError(f"{path}: common_starts is for ARS (its candidates of one update), not {algo!r}")
     cfg["hyperparams"] = sec
     cfg["config_file"] = str(path)
     return cfg
@@ -277,6 +281,55 @@ def _make_vec(env_id: str, n_envs: int, kwargs: dict, multiagent: dict | None):
     return make_sb3_vec_env(env_id, num_envs=n_envs, **kwargs)
 
 
+def _common_starts_ars(starts):
+    """sb3-contrib's ARS with common random numbers: the ``2 n_delta`` candidates of one update
+    all start from the same initial states (the seed ``starts.base + update``), so that the
+    differences of their returns, which drive the update, come from the candidates and not
+    from the starts (on a turbulent plant the spread of returns over starts is larger than
+    the effect of a small parameter step).  The starts still change from update to update."""
+    from sb3_contrib import ARS
+
+    class CommonStartsARS(ARS):
+        def evaluate_candidates(self, candidate_weights, callback, async_eval):
+            if async_eval is not None:
+                raise ValueError("common_starts needs the synchronous candidate evaluation")
+            starts.hold(starts.base + self._n_updates)
+            try:
+                return super().evaluate_candidates(candidate_weights, callback, async_eval)
+            finally:
+                starts.release()
+
+    return CommonStartsARS
+
+
+def _common_starts_wrapper(venv, base: int):
+    """``venv`` whose explicit ``reset()`` reseeds it with the held seed (see
+    :func:`_common_starts_ars`); the resets inside ``step`` at the end of an episode are the
+    env's own."""
+    from stable_baselines3.common.vec_env import VecEnvWrapper
+
+    class CommonStarts(VecEnvWrapper):
+        def __init__(self, venv):
+            super().__init__(venv)
+            self.base, self.held = int(base), None
+
+        def hold(self, seed: int) -> None:
+            self.held = int(seed)
+
+        def release(self) -> None:
+            self.held = None
+
+        def reset(self):
+            if self.held is not None:
+                self.venv.seed(self.held)
+            return self.venv.reset()
+
+        def step_wait(self):
+            return self.venv.step_wait()
+
+    return CommonStarts(venv)
+
+
 def train(
     env_id: str, algo: str = "ppo", timesteps: int | None = None, seed: int = 0, num_envs: int | None = None,
     out: str | Path | None = None, env_kwargs: dict | None = None, config_path=None, progress: bool = True,
@@ -315,6 +368,10 @@ def train(
         venv = ProcessVecEnv([make] * int(workers))
     else:
         venv = make()
+    env_seed = TRAIN_SEEDS_FROM + 1000 * int(seed)
+    starts = None
+    if cfg["common_starts"]:
+        venv = starts = _common_starts_wrapper(venv, env_seed)
     env_config = env_cfg.as_dict()
     venv = VecMonitor(venv)
     hp = build_hyperparams(cfg["hyperparams"], venv.action_space)
@@ -325,10 +382,12 @@ def train(
         venv = VecNormalize(venv, **vn_kw)
     if algo == "ars":
         from sb3_contrib import ARS as Algo
+
+        if starts is not None:
+            Algo = _common_starts_ars(starts)
     else:
         Algo = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
     model = Algo(policy, venv, seed=seed, device=device, verbose=verbose, **hp)
-    env_seed = TRAIN_SEEDS_FROM + 1000 * int(seed)
     venv.seed(env_seed)  # after the constructor, which seeds the env with `seed` itself
     bar, curve = make_callbacks(total, progress)
     t0 = time.perf_counter()
@@ -374,6 +433,7 @@ def train(
         "hyperparams": cfg["hyperparams"],
         "vecnormalize": vn_kw,
         "multiagent": ma,
+        "common_starts": cfg["common_starts"],
         "seed": int(seed),
         "train_env_seeds_from": env_seed,
         "num_envs": n_envs,

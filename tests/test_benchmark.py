@@ -231,6 +231,55 @@ def test_off_policy_configs_build_and_train(algo, tmp_path):
         assert len(lines) >= 2 * n_delta and len(lines) % (2 * n_delta) == 0
 
 
+def test_ars_common_starts_share_the_start_within_an_update(tmp_path):
+    """``common_starts``: all 2 n_delta candidates of one ARS update reset to the same seed (so
+    to the same initial states), and the next update to another; without it the starts differ
+    from candidate to candidate."""
+    pytest.importorskip("sb3_contrib")
+    import yaml
+
+    train = _train_module()
+    raw = yaml.safe_load((ROOT / "baselines" / "configs" / "RBCLinear-v0.yaml").read_text())
+    raw["ars"]["common_starts"] = True
+    cfg_path = tmp_path / "RBCLinear-v0.yaml"
+    cfg_path.write_text(yaml.safe_dump(raw))
+    assert train.load_config("RBCLinear-v0", "ars", cfg_path)["common_starts"] is True
+    with pytest.raises(ValueError, match="common_starts is for ARS"):
+        bad = dict(raw, ppo={**raw["ppo"], "common_starts": True})
+        (tmp_path / "bad.yaml").write_text(yaml.safe_dump(bad))
+        train.load_config("RBCLinear-v0", "ppo", tmp_path / "bad.yaml")
+
+    from flowenvs.envs.sb3 import make_sb3_vec_env
+
+    starts = train._common_starts_wrapper(make_sb3_vec_env("RBCLinear-v0", num_envs=2), base=7)
+    starts.hold(7)
+    a, b = starts.reset(), starts.reset()
+    starts.hold(8)
+    c = starts.reset()
+    starts.release()
+    d = starts.reset()
+    assert np.array_equal(a, b) and not np.allclose(a, c) and not np.allclose(d, a)
+
+    log = []  # (held seed, first observation) of every explicit reset
+    reset = type(starts).reset
+
+    def spy(self):
+        obs = reset(self)
+        log.append((self.held, obs.copy()))
+        return obs
+
+    type(starts).reset = spy
+    Algo = train._common_starts_ars(starts)
+    model = Algo("LinearPolicy", starts, n_delta=2, n_top=1, zero_policy=True, seed=0)
+    model.learn(total_timesteps=1)  # one update: 4 candidates
+    model.learn(total_timesteps=1, reset_num_timesteps=False)  # and a second
+    held = [h for h, _ in log if h is not None]
+    assert held == [7] * 4 + [8] * 4, held  # every candidate's reset, the update's seed
+    obs = [o for h, o in log if h is not None]
+    assert all(np.array_equal(obs[0], o) for o in obs[1:4]) and all(np.array_equal(obs[4], o) for o in obs[5:])
+    assert not np.allclose(obs[0], obs[4])
+
+
 def test_tune_runs_trials_and_writes_the_best_section(tmp_path):
     pytest.importorskip("optuna")
     import subprocess
