@@ -14,6 +14,7 @@ import pytest
 pytest.importorskip("stable_baselines3")
 
 import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 import flowenvs  # noqa: E402, F401
@@ -41,3 +42,20 @@ def test_shipped_model_reaches_its_recorded_result(check: Path):
     assert len(ep["reward"]) == rec["steps"]
     assert ep["reward"].sum() == pytest.approx(rec["return"], rel=1e-4)
     assert ep["nu"][-1] == pytest.approx(rec["final_metric"], rel=1e-4)
+
+
+def test_a_model_keeps_its_physical_actions_on_an_env_with_another_bound():
+    """The shipped ChannelDrag-v0 model was trained at a_max 0.25: on an env with a_max 0.5 it
+    asks for half the normalised action (the same wall velocity), on one with 0.125 for twice
+    as much, clipped to the bound."""
+    folder = next((SHIPPED_MODELS / "ChannelDrag-v0").iterdir())
+    acts = {}
+    for a_max in (0.25, 0.5, 0.125):
+        env = gym.make("ChannelDrag-v0", a_max=a_max)
+        obs, _ = env.reset(seed=3)
+        agent = SB3Agent.load(folder, env=env)
+        assert agent.action_gain == pytest.approx(0.25 / a_max)
+        acts[a_max] = agent.predict(obs)[0]
+    assert np.abs(acts[0.25]).max() > 0.05
+    assert np.allclose(acts[0.5], 0.5 * acts[0.25], atol=1e-7)
+    assert np.allclose(acts[0.125], np.clip(2.0 * acts[0.25], -1, 1), atol=1e-7)

@@ -70,6 +70,28 @@ class SB3Agent:
         self.config = dict(config or {})
         self.obs_shape = tuple(model.observation_space.shape)
         self.action_shape = tuple(model.action_space.shape)
+        self.action_gain = 1.0
+
+    ACTION_BOUNDS = ("a_max", "theta_max")
+    """Env settings that turn the normalised action into a physical one (wall velocity,
+    wall temperature): ``physical = action * bound``."""
+
+    def match_action_bound(self, env) -> None:
+        """Make the model act in the physical units it was trained in on an env with another
+        action bound: actions times ``bound_trained / bound_env`` (:attr:`action_gain`),
+        clipped to the env's ``[-1, 1]`` (an env with a smaller bound saturates them)."""
+        trained = (self.config.get("env_config") or {})
+        u = getattr(env, "unwrapped", env)
+        cfg = getattr(u, "config", None)
+        for key in self.ACTION_BOUNDS:
+            if key in trained and cfg is not None and hasattr(cfg, key):
+                self.action_gain = float(trained[key]) / float(getattr(cfg, key))
+                return
+
+    def _scale(self, action):
+        if self.action_gain == 1.0:
+            return action
+        return np.clip(np.asarray(action, dtype=np.float32) * np.float32(self.action_gain), -1.0, 1.0)
 
     # ---------------------------------------------------------------- loading
     @classmethod
@@ -78,7 +100,9 @@ class SB3Agent:
         beside it if there is one, and ``config.yaml`` for the algorithm name.
 
         ``env``: when given, its (single) observation and action spaces must match the
-        model's; a ``ValueError`` says what differs.  ``algo``: overrides the algorithm
+        model's (a ``ValueError`` says what differs), and an env whose action bound (``a_max``,
+        ``theta_max``) differs from the training env's gets the trained physical actions
+        (:meth:`match_action_bound`).  ``algo``: overrides the algorithm
         of ``config.yaml``; without either, each of :data:`ALGOS` is tried.
         """
         path = Path(path)
@@ -121,6 +145,7 @@ class SB3Agent:
             agent = cls(model, normalizer, name=label, config=config)
         if env is not None:
             agent.check_env(env)
+            agent.match_action_bound(env)
         return agent
 
     def check_env(self, env) -> None:
@@ -144,7 +169,7 @@ class SB3Agent:
         if self.obs_normalizer is not None:
             obs = self.obs_normalizer.normalize_obs(obs).astype(np.float32)
         action, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
-        return np.asarray(action, dtype=np.float32), state
+        return self._scale(np.asarray(action, dtype=np.float32)), state
 
     def __call__(self, obs):
         return self.predict(obs)[0]
@@ -207,5 +232,5 @@ class SharedPolicyAgent(SB3Agent):
         if self.obs_normalizer is not None:
             flat = self.obs_normalizer.normalize_obs(flat).astype(np.float32)
         a, _ = self.model.predict(flat, deterministic=deterministic)
-        action = self.view.assemble(np.asarray(a).reshape(B, -1))
+        action = self._scale(self.view.assemble(np.asarray(a).reshape(B, -1)))
         return (action[0] if single else action), state
