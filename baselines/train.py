@@ -185,7 +185,7 @@ def make_callbacks(total: int, progress: bool = True):
             # ARS (sb3-contrib) evaluates its candidates through evaluate_policy, which
             # passes no infos to the callback: take each candidate's episode from the
             # model's episode buffer (refilled at every update)
-            if type(self.model).__name__ == "ARS":
+            if "ARS" in type(self.model).__name__:  # sb3-contrib's ARS or its common-starts form
                 now = time.perf_counter() - self.t0
                 for ep in self.model.ep_info_buffer:
                     self.rows.append((self.num_timesteps, float(ep["r"]), int(ep["l"]), now))
