@@ -1,0 +1,10 @@
+env_id: ChannelTurbulent-v0
+env_kwargs:
+  snapshots: train
+  a_max: 0.04
+  episode_time: 1.0
+seed: 0
+steps: 10
+return: 1.621764943697394
+final_metric: 6.218788540357773
+metric: drag
