@@ -414,7 +414,9 @@ class ChannelPlant(ChannelBudget, SpectralPlant):
         * the transforms, the products and the transforms back run a few wall-normal levels
           at a time, so that they stay in cache (:meth:`FourierGrid.levels_to_physical`);
         * ``h_v = -i D (kx H_x + kz H_z) - k^2 H_y`` is one more real product, and the results
-          are transposed back.
+          are transposed back;
+        * on a large grid the levels and the columns of the y-derivative products are shared
+          between threads (:mod:`flowenvs.core.threads`; the same values bit for bit).
         """
         B, m, n = V.shape
         w = self._buffers3d(B)
@@ -540,7 +542,8 @@ class ChannelPlant(ChannelBudget, SpectralPlant):
 
     def _buffers3d(self, B):
         """Work buffers of the 3D explicit terms for batch size ``B`` (kept between steps:
-        fresh multi-megabyte arrays cost page faults comparable to the transforms)."""
+        fresh multi-megabyte arrays cost page faults comparable to the transforms); the
+        per-level ones once per thread (``"threads"``, :func:`~flowenvs.core.threads.threads_for`)."""
         nt = threads_for(B * self.ny * self.n_modes, threshold=30_000)
         bufs = getattr(self, "_work", None)
         if bufs is not None and bufs["B"] == B and len(bufs["threads"]) == nt:
