@@ -296,3 +296,17 @@ def test_tune_runs_trials_and_writes_the_best_section(tmp_path):
     assert {"learning_rate", "gamma", "n_steps", "policy_kwargs"} <= set(best)
     assert (out / "trial-0" / "model.zip").is_file() and (out / "trial-1" / "config.yaml").is_file()
     assert "best trial" in r.stdout
+
+
+def test_a_diverged_channel_episode_reports_no_drag():
+    """A member that blew up leaves finite but huge readings before the env flags it: its
+    drag, powers and savings are n/a in the table, not averaged in."""
+    from flowenvs.benchmark_episodes import episode_metrics
+
+    series = {k: [[0.0, 1.0, 2.0, 3.0, 1e176]] for k in ("time", "drag", "p_input", "p_pump")}
+    ep = {"series": series, "rewards": [[0.1, 0.1, 0.1, -1e4]], "diverged": [True]}
+    m = episode_metrics(ep, 0, channel=True)
+    assert m["diverged"] and m["return"] == pytest.approx(-1e4 + 0.3)
+    assert all(math.isnan(m[k]) for k in ("mean_drag", "drag_reduction_pct", "p_input", "net_saving"))
+    ep["diverged"] = [False]
+    assert episode_metrics(ep, 0, channel=True)["mean_drag"] == pytest.approx((3.0 + 1e176) / 2)

@@ -210,6 +210,9 @@ def episode_metrics(ep: dict, i: int, channel: bool, cfg=None) -> dict:
         pin = m["p_input"]
         m["efficiency"] = (P_ref - m["p_pump"]) / pin if pin > 1e-9 * P_ref else math.nan  # NaN: no actuation
         m["net_saving"] = (P_ref - m["p_pump"] - pin) / P_ref if P_ref else math.nan
+        if m["diverged"]:  # the readings of a blowing-up flow (finite but huge): not a drag
+            for key in ("mean_drag", "drag_reduction_pct", "p_input", "p_pump", "efficiency", "net_saving"):
+                m[key] = math.nan
     else:
         if "control_norm" in s:
             m["control_power"] = float(np.mean(s["control_norm"][1:] ** 2)) if len(s["control_norm"]) > 1 else 0.0
