@@ -23,6 +23,7 @@ __all__ = ["threads_for", "limit_auto", "run_parts", "split_range", "matmul_colu
 _SETTING = os.environ.get("FLOWENVS_THREADS", "auto")
 _AUTO_MAX = 2
 _pool: ThreadPoolExecutor | None = None
+_pool_size = 0
 
 
 def _cores() -> int:
@@ -62,12 +63,15 @@ def split_range(n: int, parts: int, align: int = 1) -> list[tuple[int, int]]:
 def run_parts(fn, args: list) -> None:
     """``fn(*a)`` for every tuple ``a`` of ``args``: the first on this thread, the others on
     the pool's; re-raises the first error.  One part: a plain call."""
-    global _pool
+    global _pool, _pool_size
     if len(args) == 1:
         fn(*args[0])
         return
-    if _pool is None or _pool._max_workers < len(args) - 1:
-        _pool = ThreadPoolExecutor(max_workers=len(args) - 1, thread_name_prefix="flowenvs")
+    if _pool_size < len(args) - 1:  # (re)made for the largest split asked for so far
+        if _pool is not None:
+            _pool.shutdown(wait=False)
+        _pool_size = len(args) - 1
+        _pool = ThreadPoolExecutor(max_workers=_pool_size, thread_name_prefix="flowenvs")
     futures = [_pool.submit(fn, *a) for a in args[1:]]
     err = None
     try:
