@@ -220,7 +220,7 @@ class ChannelPlant(ChannelBudget, SpectralPlant):
         so all homogeneous wall conditions hold; scaled so that the rms of v is
         ``amplitude``.  ``E`` is ``None`` in 2D.
         """
-        B, m, n = self.batch, self.n_modes, self.ny
+        B, m = self.batch, self.n_modes
         y = self.y
         P = np.stack([y**j for j in range(4)])  # (4, n)
         f = self.fourier
