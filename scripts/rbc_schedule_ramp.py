@@ -223,7 +223,7 @@ def main(argv=None):
     for name, c in out["cases"].items():
         cells = []
         for r in c["stages"]:
-            v = f"{r['ke']:.1e} / {r['dnu']:.1e} ({r['amax']:.2f})" if "ke" in r else "-"
+            v = f"{r['ke']:.1e} / {r['dnu']:.1e} ({r['amax']:.1e})" if "ke" in r else "-"
             cells.append(f"**{v}**" if r["held"] else v)
         top = c["stages"][-1]
         print(f"| {name} | " + " | ".join(cells) + f" | {c['held_to'] if c['held_to'] else 'none'} | "
