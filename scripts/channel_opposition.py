@@ -6,6 +6,7 @@ Usage::
     python scripts/channel_opposition.py --seeds 1000 1001 1002 1003 --episode-time 40 \\
         --gain 1 --y-plus 15 --out results/channel_opposition
     python scripts/channel_opposition.py --kw box=report          # the report's box (prepare it first)
+    python scripts/channel_opposition.py --kw box=report --episode-time 60 --no-zero   # opposition only
 
 Both agents run from the same held-out seeded turbulent starts (default seeds 1000-1002,
 not the 0.. of training and the benchmark), each as one batched episode
@@ -19,7 +20,10 @@ Choi, Moin & Kim report about 25% drag reduction at Re_tau 180 (y+ = 10, gain 1)
 minimal box and 16 x 65 x 16 grid are coarser than theirs.  Writes ``summary.json`` and
 ``drag.png`` (D against time, per agent: mean over seeds and min-max band) into ``--out``.
 About 0.15 s per env step per member on a shared 2-core CPU: 3 seeds x 300 steps x 2 agents
-is about 5 minutes.
+is about 5 minutes (the report's box: about 1.2 s per env step per member, 39 minutes).  One
+h/U_c is t+ = Re_tau^2 / Re: 7.5 in the minimal box, 4.0 in the report's (there 30 h/U_c ends
+at t+ 120, before opposition control has settled; ``--episode-time 60`` and ``--no-zero``, which
+skips the zero-control run and so the reduction against it, halve the cost of a longer run).
 """
 
 from __future__ import annotations
@@ -94,8 +98,11 @@ def main(argv=None):
     ap.add_argument("--gain", type=float, default=1.0, help="opposition gain (default 1)")
     ap.add_argument("--y-plus", type=float, default=15.0, help="detection plane y+ (default 15)")
     ap.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
+    ap.add_argument("--no-zero", action="store_true",
+                    help="run opposition only (half the cost; no drag reduction against zero on the same starts)")
     ap.add_argument("--out", default="results/channel_opposition")
     args = ap.parse_args(argv)
+    agents = ("opposition",) if args.no_zero else ("zero", "opposition")
 
     env_kw = {**parse_kwargs(args.kw), "episode_time": args.episode_time, "plane_y_plus": args.y_plus}
     out = Path(args.out)
@@ -105,13 +112,13 @@ def main(argv=None):
     cfg = ChannelTurbulentConfig(**env_kw)
     t0 = time.perf_counter()
     eps = {}
-    with tqdm(total=2 * cfg.n_steps, desc="zero, opposition", unit="step") as bar:
-        for name in ("zero", "opposition"):
+    with tqdm(total=len(agents) * cfg.n_steps, desc=", ".join(agents), unit="step") as bar:
+        for name in agents:
             bar.set_postfix_str(name)
             eps[name] = run(name, args.seeds, env_kw, args.gain, bar=bar)
     wall = time.perf_counter() - t0
     per_seed = {name: [metrics(ep, i, cfg) for i in range(len(args.seeds))] for name, ep in eps.items()}
-    for i in range(len(args.seeds)):
+    for i in range(len(args.seeds) if "zero" in per_seed else 0):
         per_seed["opposition"][i]["drag_reduction_vs_zero_pct"] = 100.0 * (
             1.0 - per_seed["opposition"][i]["mean_drag"] / per_seed["zero"][i]["mean_drag"])
 
@@ -126,7 +133,7 @@ def main(argv=None):
         "params": cfg.params.__dict__, "wall_s": round(wall, 1),
         "window": [args.episode_time / 2, args.episode_time],
         "mean": {name: {k: stat(name, k) for k in keys} for name in per_seed},
-        "opposition_dr_vs_zero_pct": stat("opposition", "drag_reduction_vs_zero_pct"),
+        "opposition_dr_vs_zero_pct": stat("opposition", "drag_reduction_vs_zero_pct") if "zero" in per_seed else None,
         "per_seed": per_seed,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
@@ -136,7 +143,7 @@ def main(argv=None):
     print("|---|---|---|---|---|---|---|---|")
     for name in per_seed:
         m = summary["mean"][name]
-        vz = summary["opposition_dr_vs_zero_pct"] if name == "opposition" else None
+        vz = summary["opposition_dr_vs_zero_pct"] if name == "opposition" else None  # None without zero
         f = lambda s, fmt="{:.4g}": f"{fmt.format(s['mean'])} ± {s['std']:.2g}"  # noqa: E731
         print(f"| {name} | {f(m['mean_drag'])} | {f(m['drag_reduction_pct'], '{:.3g}')} | "
               f"{f(vz, '{:.3g}') if vz else '-'} | {f(m['p_input'], '{:.3g}')} | {f(m['efficiency'], '{:.3g}')} | "
@@ -156,7 +163,8 @@ def main(argv=None):
         ax.axhline(cfg.reference_drag, color="k", ls="--", lw=1, label="D_ref (uncontrolled mean)")
         ax.set_xlabel("t (h/U_c)")
         ax.set_ylabel("D (step mean)")
-        ax.set_title(f"opposition (gain {args.gain:g}, y+ {args.y_plus:g}) vs zero, {len(args.seeds)} seeds")
+        ax.set_title(f"opposition (gain {args.gain:g}, y+ {args.y_plus:g})" + ("" if args.no_zero else " vs zero")
+                     + f", {len(args.seeds)} seeds")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
         fig.tight_layout()
