@@ -48,8 +48,9 @@ Writes ``schedule_ramp.json`` and ``schedule_ramp.png`` (KE / KE_0 and |Nu - 1| 
 time, the stages marked) into ``--out`` (default results/rbc/schedule_ramp) and prints a
 markdown table.  Results and cost: docs/onset-map.md ("From a suppressed state upwards").
 
-    python scripts/rbc_schedule_ramp.py                                        # 1e4 -> 7e4
-    python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,5e4,7e4,1e5 --n-act 48
+    python scripts/rbc_schedule_ramp.py                                        # 1e4 -> 7e4: held
+    python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5 \
+        --stage-time 0.2 --n-act 48                                            # held to 9e4
 """
 
 from __future__ import annotations
