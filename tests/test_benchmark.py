@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 import math
 import pickle
@@ -18,6 +17,7 @@ from flowenvs.benchmark import QUICK, find_models
 from flowenvs.agents import make_agent
 from flowenvs.cli import main
 from flowenvs.registration import ENV_TABLE
+from repo_scripts import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -112,10 +112,7 @@ def test_benchmark_errors(tmp_path, capsys):
 
 # ----------------------------------------------------------------------------- trained models
 def _train_module():
-    spec = importlib.util.spec_from_file_location("flowenvs_baselines_train", ROOT / "baselines" / "train.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("baselines/train.py")
 
 
 @pytest.fixture(scope="module")

@@ -7,6 +7,7 @@ import pytest
 
 import flowenvs  # noqa: F401
 from flowenvs.envs.multiagent import RBC_LOCAL_SCALE, LocalView
+from repo_scripts import load_script
 
 
 def _cfg(env_id, **kw):
@@ -172,7 +173,6 @@ def test_shared_policy_agent_drives_the_single_env(tmp_path):
     """A shared policy trained through baselines/train.py loads as a controller of the
     single-agent env and acts as the policy on every agent's local view."""
     pytest.importorskip("stable_baselines3")
-    import importlib.util
     from pathlib import Path
 
     import yaml
@@ -180,9 +180,7 @@ def test_shared_policy_agent_drives_the_single_env(tmp_path):
     from flowenvs.controllers.sb3_agent import SB3Agent, SharedPolicyAgent
 
     root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("flowenvs_train_ma", root / "baselines" / "train.py")
-    train = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(train)
+    train = load_script("baselines/train.py")
     cfg = yaml.safe_load((root / "baselines" / "configs" / "RBCSuppress-v0.yaml").read_text())
     cfg["ppo"].update(n_steps=4, batch_size=64, multiagent={"window": 3, "history": 2, "local_weight": 0.0})
     path = tmp_path / "cfg.yaml"
@@ -218,13 +216,7 @@ def test_shared_local_policy_learns_to_suppress_convection(tmp_path):
     (the static local law it converges to suppresses the rolls; docs/learners.md).  About
     30 s on 2 idle cores."""
     pytest.importorskip("stable_baselines3")
-    import importlib.util
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("flowenvs_train_learn", root / "baselines" / "train.py")
-    train = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(train)
+    train = load_script("baselines/train.py")
     kw = dict(nx=32, nz=17, episode_time=0.3)
     rec = train.train("RBCSuppress-v0", "ppo", timesteps=LEARN_STEPS, seed=0, out=tmp_path, env_kwargs=kw,
                       progress=False, eval_episodes=2)

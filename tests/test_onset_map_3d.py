@@ -6,9 +6,7 @@ at Ra 1e4, as the map reports."""
 
 from __future__ import annotations
 
-import importlib.util
 import warnings
-from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -16,16 +14,12 @@ import pytest
 
 import flowenvs  # noqa: F401
 from flowenvs.controllers import LQGController
-
-ROOT = Path(__file__).resolve().parents[1]
+from repo_scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def onset():
-    spec = importlib.util.spec_from_file_location("flowenvs_onset_map", ROOT / "scripts" / "rbc_onset_map.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("scripts/rbc_onset_map.py")
 
 
 def _env(Ra, **kw):

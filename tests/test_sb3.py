@@ -124,14 +124,9 @@ def test_make_sb3_vec_env_and_attrs():
 
 # ----------------------------------------------------------------------------- known answer
 def _load_train_module():
-    import importlib.util
-    from pathlib import Path
+    from repo_scripts import load_script
 
-    path = Path(__file__).resolve().parents[1] / "baselines" / "train.py"
-    spec = importlib.util.spec_from_file_location("flowenvs_baselines_train", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("baselines/train.py")
 
 
 @pytest.mark.rl

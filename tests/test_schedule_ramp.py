@@ -4,21 +4,14 @@ the design of the first Ra, not switched, loses it once Ra is well above that de
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
+from repo_scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def ramp():
-    spec = importlib.util.spec_from_file_location("flowenvs_schedule_ramp", ROOT / "scripts" / "rbc_schedule_ramp.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("scripts/rbc_schedule_ramp.py")
 
 
 def test_stages_read_each_stage_before_its_step(ramp):
