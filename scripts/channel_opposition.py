@@ -18,7 +18,9 @@ against zero control on the same start, the actuation power ``<P_input>``, the e
 ``P_ref = (4/3) D_ref / Re``) and the net saving ``(P_ref - <P_pump> - <P_input>) / P_ref``.
 Choi, Moin & Kim report about 25% drag reduction at Re_tau 180 (y+ = 10, gain 1); the
 minimal box and 16 x 65 x 16 grid are coarser than theirs.  Writes ``summary.json`` and
-``drag.png`` (D against time, per agent: mean over seeds and min-max band) into ``--out``.
+``drag.png`` (D against time, per agent: mean over seeds and min-max band) and the time
+series (``series.npz``: ``<agent>_time``, ``_drag``, ``_p_input``, ``_p_pump``, ``_clipped``,
+members x samples) into ``--out``.
 About 0.15 s per env step per member on a shared 2-core CPU: 3 seeds x 300 steps x 2 agents
 is about 5 minutes (the report's box: about 1.2 s per env step per member, 39 minutes).  One
 h/U_c is t+ = Re_tau^2 / Re: 7.5 in the minimal box, 4.0 in the report's (there 30 h/U_c ends
@@ -137,6 +139,9 @@ def main(argv=None):
         "per_seed": per_seed,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    np.savez_compressed(out / "series.npz", seeds=np.asarray(args.seeds),
+                        **{f"{name}_{k}": v for name, ep in eps.items() for k, v in ep.items()
+                           if k in ("time", "drag", "p_input", "p_pump", "clipped")})
     print(f"ChannelTurbulent-v0 {env_kw}, seeds {args.seeds}, D_ref {cfg.reference_drag:.4g} "
           f"(Re_tau {cfg.re_tau:.1f}), second half of {args.episode_time:g} h/U_c, {wall:.0f} s\n")
     print("| agent | <D> | DR % vs D_ref | DR % vs zero | P_input | efficiency | net saving | clipped/step |")
@@ -171,7 +176,7 @@ def main(argv=None):
         fig.savefig(out / "drag.png", dpi=110)
     except Exception as e:  # pragma: no cover
         print("no figure:", e)
-    print(f"wrote {out / 'summary.json'}, {out / 'drag.png'}")
+    print(f"wrote {out / 'summary.json'}, {out / 'drag.png'}, {out / 'series.npz'}")
     return summary
 
 

@@ -6,6 +6,7 @@ actions at moderate Ra.  The heavy checks (the presets at Ra 1e5 and above) are 
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 
@@ -199,6 +200,77 @@ def test_developed_cache_miss_hit_corrupt_stale(cache, monkeypatch):
                        X=bad, times=np.zeros(2), nusselt=np.zeros(2))
     with pytest.warns(RuntimeWarning, match="not finite"):
         assert np.array_equal(developed_state(p, 0.04, seed=3, progress=False).X, X0)
+
+
+def test_interrupted_spinup_resumes_bit_for_bit(cache, monkeypatch):
+    """A build stopped part-way (Ctrl-C) leaves its checkpoint; the next call resumes from it
+    and ends on exactly the state and record of an uninterrupted build, then removes it."""
+    p = RBCParams(**TINY)
+    ref = rbcdev._spin_up(p, 0.04, 3, 1e-3, False)  # no checkpoint: the uninterrupted run
+    monkeypatch.setattr(rbcdev, "CHECKPOINT_WALL_S", 0.0)  # a checkpoint after every chunk
+    real_step, calls = rbc.RBCPlant.step, []
+
+    def stop_at_fourth(self, *a, **k):
+        calls.append(1)
+        if len(calls) == 4:
+            raise KeyboardInterrupt
+        return real_step(self, *a, **k)
+
+    monkeypatch.setattr(rbc.RBCPlant, "step", stop_at_fourth)
+    with pytest.raises(KeyboardInterrupt):
+        developed_state(p, 0.04, seed=3, progress=False)
+    (ck,) = cache.glob("*.partial.npz")
+    from flowenvs.physics.state_io import read_meta
+
+    assert read_meta(ck)["extra"]["done"] == 3 * round(0.5 * rbc.free_fall_time(5e4, 7.0) / 5e-5) < 800
+    calls.clear()
+
+    def count(self, *a, **k):
+        calls.append(1)
+        return real_step(self, *a, **k)
+
+    monkeypatch.setattr(rbc.RBCPlant, "step", count)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checkpoint is used, not discarded
+        d = developed_state(p, 0.04, seed=3, progress=False)
+    assert len(calls) == len(ref.times) - 1 - 3  # only the chunks after the checkpoint
+    monkeypatch.setattr(rbc.RBCPlant, "step", real_step)
+    assert np.array_equal(d.X, ref.X) and np.array_equal(d.nusselt, ref.nusselt)
+    assert np.array_equal(d.times, ref.times) and d.nusselt_mean == ref.nusselt_mean
+    assert not ck.exists() and d.path.exists()
+    # a checkpoint of another spin-up (here seed 4) at that path is reported and not used
+    monkeypatch.setattr(rbcdev, "_DEVELOPED", {})
+    d.path.unlink()
+    other = rbc.RBCPlant(p)
+    from flowenvs.physics.state_io import save_state
+
+    save_state(ck, other, dict(times=np.zeros(2), nusselt=np.ones(2)),
+               spec=json.loads(json.dumps(rbc._state_spec(p, 0.04, 4, 1e-3), default=float)), done=2)
+    with pytest.warns(RuntimeWarning, match="another spin-up"):
+        d2 = developed_state(p, 0.04, seed=3, progress=False)
+    assert np.array_equal(d2.X, ref.X) and not ck.exists()
+
+
+def test_rbc_state_file_round_trip_3d(tmp_path):
+    """A 3D convection plant written to disk and read back continues bit for bit (its
+    params hold tuples, which the file keeps as lists); another grid is refused."""
+    from flowenvs.physics.state_io import StateMismatch, load_state, save_state
+
+    p = RBCParams(Ra=5e4, nx=8, ny=8, alpha_y=1.0, nz=13, dt=5e-5)
+    a = RBCPlant(p)
+    rng = np.random.default_rng(1)
+    X = np.zeros_like(a.X)
+    X[0, 1:, p.nz + 1 : -1] = 1e-3 * rng.standard_normal((a.n_modes - 1, p.nz - 2))
+    a.reset(X)
+    a.step(None, 3)
+    save_state(tmp_path / "s.npz", a)
+    b = RBCPlant(p)
+    load_state(tmp_path / "s.npz", b)
+    a.step(None, 4)
+    b.step(None, 4)
+    assert np.array_equal(a.X, b.X) and np.array_equal(a.Y, b.Y) and np.array_equal(a.t, b.t)
+    with pytest.raises(StateMismatch, match="nz: file 13, plant 17"):
+        load_state(tmp_path / "s.npz", RBCPlant(RBCParams(Ra=5e4, nx=8, ny=8, alpha_y=1.0, nz=17, dt=5e-5)))
 
 
 def test_diverging_spinup_raises_and_leaves_no_entry(cache):

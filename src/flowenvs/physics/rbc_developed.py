@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field, replace
 
@@ -12,12 +13,15 @@ from ..cache import load_npz_entry, save_npz_entry
 from .rbc import RBCParams, RBCPlant
 from .rbc_presets import check_rayleigh, free_fall_time, spectral_tails
 
-__all__ = ["DEVELOPED_VERSION", "DevelopedState", "default_spinup_time", "developed_state"]
+__all__ = ["CHECKPOINT_WALL_S", "DEVELOPED_VERSION", "DevelopedState", "default_spinup_time", "developed_state"]
 
 
 DEVELOPED_VERSION = 1
 """Version of the developed-state recipe; a change in it (or in the plant's numerics)
 bumps this and old cache entries are rebuilt."""
+
+CHECKPOINT_WALL_S = 120.0
+"""Wall-clock seconds between the checkpoints of a spin-up that builds a cache entry."""
 
 
 def default_spinup_time(Ra: float, Pr: float) -> float:
@@ -79,9 +83,13 @@ def developed_state(
     With ``cache=True`` the result is stored in the user's cache directory
     (:mod:`flowenvs.cache`, kind ``rbc-developed``, keyed by every parameter that changes
     the state, :data:`DEVELOPED_VERSION` included) and read back later; a corrupt or stale
-    entry is detected and rebuilt.  ``progress``: a tqdm bar while building.  A spin-up
-    that diverges raises ``RuntimeError`` naming the parameters and grid, and writes no
-    entry.
+    entry is detected and rebuilt.  While it builds, the spin-up is checkpointed beside the
+    entry (``<key>.partial.npz``, every :data:`CHECKPOINT_WALL_S` seconds of wall time,
+    :mod:`flowenvs.physics.state_io`), so an interrupted build resumes where it stopped and
+    ends bit for bit where an uninterrupted one would; the checkpoint is removed when the
+    entry is written.  ``progress``: a tqdm bar while building.  A spin-up that diverges
+    raises ``RuntimeError`` naming the parameters and grid, and writes no entry (and keeps
+    no checkpoint).
     """
     from ..cache import cache_path
 
@@ -106,7 +114,8 @@ def developed_state(
         )
         _DEVELOPED[key] = st
         return st
-    st = _spin_up(p, t_spin, int(seed), amplitude, progress)
+    ckpt = cache_path("rbc-developed", spec, suffix=".partial.npz", create=True) if cache else None
+    st = _spin_up(p, t_spin, int(seed), amplitude, progress, checkpoint=ckpt)
     if cache:
         arr = dict(X=st.X, times=st.times, nusselt=st.nusselt)
         if st.Y is not None:
@@ -116,6 +125,7 @@ def developed_state(
             save_npz_entry(path, spec, dict(nusselt_mean=st.nusselt_mean, nusselt_std=st.nusselt_std, tails=st.tails),
                            **arr)
             st = replace(st, path=path)
+            ckpt.unlink(missing_ok=True)
         except OSError as e:  # an unwritable cache: keep the state in memory, say so
             import warnings
 
@@ -130,25 +140,68 @@ def _grid_text(p: RBCParams) -> str:
     return f"Ra={p.Ra:g}, Pr={p.Pr:g}, grid {g} (nx{' x ny' if p.ndim == 3 else ''} x nz), dt={p.dt:g}, {p.scheme}"
 
 
-def _spin_up(p: RBCParams, t_spin: float, seed: int, amplitude: float, progress: bool) -> DevelopedState:
+def _load_checkpoint(path, plant, spec: dict):
+    """``(done, times, nusselt)`` from a spin-up checkpoint written for ``spec`` into
+    ``plant``, or ``None`` if there is none; an unreadable or foreign one is reported
+    (``RuntimeWarning``), removed and ignored (the spin-up starts afresh)."""
+    import warnings
+    from pathlib import Path
+
+    from .state_io import load_state
+
+    if path is None or not Path(path).exists():
+        return None
+    try:
+        meta, arrays = load_state(path, plant)
+        if meta.get("spec") != spec:
+            raise ValueError("it records another spin-up")
+        done, times, nus = int(meta["done"]), np.asarray(arrays["times"]), np.asarray(arrays["nusselt"])
+        if not (len(times) == len(nus) and np.all(np.isfinite(nus)) and plant.is_finite().all()):
+            raise ValueError("its record is inconsistent or not finite")
+        return done, list(times), list(nus)
+    except Exception as e:  # noqa: BLE001  (any unusable checkpoint is discarded, never trusted)
+        warnings.warn(f"spin-up checkpoint {path} is unusable ({e}); starting the spin-up afresh",
+                      RuntimeWarning, stacklevel=4)
+        Path(path).unlink(missing_ok=True)
+        return None
+
+
+def _spin_up(p: RBCParams, t_spin: float, seed: int, amplitude: float, progress: bool,
+             checkpoint=None) -> DevelopedState:
+    """March the seeded conduction state for ``t_spin``; with ``checkpoint`` (a path), save
+    the run there every :data:`CHECKPOINT_WALL_S` and resume from it when present."""
+    import time
+    from pathlib import Path
+
+    from .state_io import save_state
+
     plant = RBCPlant(p)
-    rng = np.random.default_rng(seed)
-    n = plant.nz
-    grid = plant.fourier.n
-    f = np.zeros(grid + (n,))
-    f[..., 1:-1] = amplitude * rng.standard_normal(grid + (n - 2,))
-    X = np.zeros((1, plant.n_modes, 2 * n), dtype=complex)
-    X[0, :, n:] = plant.fourier.to_spectral(f, padded=False).reshape(plant.n_modes, n)
-    plant.reset(X)
+    spec = json.loads(json.dumps(_state_spec(p, t_spin, seed, amplitude), sort_keys=True, default=float))
     total = int(math.ceil(t_spin / p.dt - 1e-9))
     chunk = max(1, min(total, int(round(0.5 * free_fall_time(p.Ra, p.Pr) / p.dt))))
-    times, nus = [0.0], [1.0]
+    resumed = _load_checkpoint(checkpoint, plant, spec)
+    if resumed is None:
+        rng = np.random.default_rng(seed)
+        n = plant.nz
+        grid = plant.fourier.n
+        f = np.zeros(grid + (n,))
+        f[..., 1:-1] = amplitude * rng.standard_normal(grid + (n - 2,))
+        X = np.zeros((1, plant.n_modes, 2 * n), dtype=complex)
+        X[0, :, n:] = plant.fourier.to_spectral(f, padded=False).reshape(plant.n_modes, n)
+        plant.reset(X)
+        done, times, nus = 0, [0.0], [1.0]
+    else:
+        done, times, nus = resumed
+
+    def save():
+        save_state(checkpoint, plant, dict(times=np.asarray(times), nusselt=np.asarray(nus)), spec=spec, done=done)
+
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=total, desc=f"spin-up Ra={p.Ra:g} {p.nx}x{p.nz}", unit="step", leave=False)
-    done = 0
+        bar = tqdm(total=total, initial=done, desc=f"spin-up Ra={p.Ra:g} {p.nx}x{p.nz}", unit="step", leave=False)
+    last_save = time.monotonic()
     try:
         while done < total:
             k = min(chunk, total - done)
@@ -162,12 +215,17 @@ def _spin_up(p: RBCParams, t_spin: float, seed: int, amplitude: float, progress:
                 with np.errstate(all="ignore"):
                     ok = float(plant.cfl()[0]) <= 1.0
             if not ok:
+                if checkpoint is not None:
+                    Path(checkpoint).unlink(missing_ok=True)
                 raise RuntimeError(
                     f"the convection spin-up diverged at t={plant.t[0]:.4g} of {t_spin:.4g} ({_grid_text(p)}); "
                     f"use a smaller dt or a finer grid (the presets of docs/convection-presets.md are safe)"
                 )
             times.append(float(plant.t[0]))
             nus.append(float(plant.nusselt()[0].mean()))
+            if checkpoint is not None and done < total and time.monotonic() - last_save >= CHECKPOINT_WALL_S:
+                save()
+                last_save = time.monotonic()
     finally:
         if bar is not None:
             bar.close()

@@ -93,7 +93,7 @@ def load_state(path, plant, *, ignore=()) -> tuple[dict, dict]:
         if key in ignore:
             continue
         got = info["params"].get(key)
-        if got != val:
+        if got != json.loads(json.dumps(val, default=float)):  # as the file holds it (a tuple is a list)
             diffs.append(f"{key}: file {got!r}, plant {val!r}")
     if diffs:
         raise StateMismatch(f"{path} was written by another plant configuration: " + "; ".join(diffs))
