@@ -8,6 +8,7 @@ in test_env_contract.py.  Small grids keep the file fast.
 
 from __future__ import annotations
 
+import re
 import pickle
 import warnings
 from dataclasses import FrozenInstanceError
@@ -182,15 +183,18 @@ def _wild(p):
     return lambda info: info["cfl"] < 3.0
 
 
-@pytest.mark.parametrize("corrupt", [_nan, _fast, _wild], ids=["nan", "cfl", "obs_bound"])
-def test_divergence_terminates(corrupt):
+@pytest.mark.parametrize("corrupt, why", [(_nan, "not finite"), (_fast, "^CFL above max_cfl = 3 "),
+                                          (_wild, "^a sensor reading outside [+]-100 ")], ids=["nan", "cfl", "obs_bound"])
+def test_divergence_terminates(corrupt, why):
     env = small_env(obs_bound=100.0, **PERTURBED)
     env.reset(seed=0)
     a = np.zeros(env.action_space.shape)
-    obs1, *_ = env.step(a)
+    obs1, info1 = env.step(a)[::4]
+    assert info1["diverged_reason"] == ""
     criterion = corrupt(env.plant)
     obs2, rew, term, trunc, info = env.step(a)
     assert term and not trunc and info["diverged"] and criterion(info)
+    assert re.search(why, info["diverged_reason"]), info["diverged_reason"]
     np.testing.assert_array_equal(obs2, obs1)
     assert rew == -env.config.divergence_penalty * (env.max_steps - 1)
     assert obs2 in env.observation_space
@@ -321,7 +325,7 @@ def test_hold_average_drag_is_the_mean_of_the_solver_steps():
 def test_info_keys():
     env = small_env()
     _, info = env.reset(seed=0)
-    assert set(info) == set(INFO_KEYS) | {"clipped", "diverged"}
+    assert set(info) == set(INFO_KEYS) | {"clipped", "diverged", "diverged_reason"}
     assert isinstance(info["clipped"], int) and isinstance(info["diverged"], bool)
 
 
@@ -333,7 +337,7 @@ def test_linear_defaults_and_quadratic_reward():
     assert cfg.reward == "quadratic" and cfg.initial_state == "perturbed"
     assert (cfg.Re, cfg.alpha, cfg.nx, cfg.ny, env.max_steps) == (8000.0, 1.0, 16, 49, 100)
     _, info = env.reset(seed=0)
-    assert set(info) == set(INFO_KEYS) | {"kinetic_energy", "control_norm", "clipped", "diverged"}
+    assert set(info) == set(INFO_KEYS) | {"kinetic_energy", "control_norm", "clipped", "diverged", "diverged_reason"}
     assert info["drag"] == 2.0 and info["p_input"] == 0.0
     a = np.full(env.action_space.shape, 0.5)
     a[:, ::2] = -0.5

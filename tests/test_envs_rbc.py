@@ -8,6 +8,7 @@ actions, ResetNeeded, rendering) is in test_env_contract.py.  Small grids keep t
 
 from __future__ import annotations
 
+import re
 from dataclasses import FrozenInstanceError
 
 import gymnasium as gym
@@ -63,6 +64,7 @@ def test_vector_divergence_and_autoreset():
     np.testing.assert_array_equal(term, [False, True, False])
     assert not trunc.any()
     assert info["diverged"].tolist() == [False, True, False]
+    assert info["diverged_reason"][1].startswith("the state is not finite") and info["diverged_reason"][0] == ""
     np.testing.assert_array_equal(obs2[1], obs1[1])  # last finite observation
     assert np.isfinite(obs2).all() and np.isfinite(rew).all()
     obs3, rew, term, trunc, info = vec.step(a)  # member 1 autoresets
@@ -130,15 +132,19 @@ def _fast(p):
     return lambda info: info["cfl"] > 1.0 and info["theta_rms"] < 1.0
 
 
-@pytest.mark.parametrize("corrupt", [_nan, _hot, _fast], ids=["nan", "theta_rms", "cfl"])
-def test_divergence_terminates(corrupt):
+@pytest.mark.parametrize("corrupt, why", [(_nan, "^the state is not finite; theta_rms"),
+                                          (_hot, "^theta_rms above max_theta_rms = 10 [(]or not finite[)]"),
+                                          (_fast, "^CFL above 1 [(]or not finite[)]")], ids=["nan", "theta_rms", "cfl"])
+def test_divergence_terminates(corrupt, why):
     env = small_env()
     env.reset(seed=0)
     a = np.zeros(env.action_space.shape)
-    obs1, *_ = env.step(a)
+    obs1, info1 = env.step(a)[::4]
+    assert info1["diverged_reason"] == ""
     criterion = corrupt(env.plant)
     obs2, rew, term, trunc, info = env.step(a)
     assert term and not trunc and info["diverged"] and criterion(info)
+    assert re.search(why, info["diverged_reason"]), info["diverged_reason"]
     np.testing.assert_array_equal(obs2, obs1)
     assert np.isfinite(rew) and rew <= -(env.max_steps - 1) * max(1.0, env.initial_nusselt - 1.0) + 1e-12
     assert obs2 in env.observation_space

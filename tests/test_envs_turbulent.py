@@ -248,7 +248,7 @@ def test_zero_action_reward_is_the_drag_saving(snaps):
     env.reset(seed=3)
     for _ in range(3):
         obs, r, term, trunc, info = env.step(np.zeros(env.action_space.shape))
-        assert sorted(info) == sorted(TURBULENT_INFO_KEYS + ("clipped", "diverged"))
+        assert sorted(info) == sorted(TURBULENT_INFO_KEYS + ("clipped", "diverged", "diverged_reason"))
         assert info["p_input"] == 0.0 and np.isnan(info["efficiency"])
         assert r == pytest.approx(1 - info["drag"] / snaps.mean_drag, rel=1e-12, abs=1e-15)
         assert info["drag_reduction"] == pytest.approx(100 * r)

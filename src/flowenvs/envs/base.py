@@ -106,13 +106,24 @@ def clipped_actions(actions, batched: bool, batch: int, action_shape: tuple, axe
     return np.clip(a, -1.0, 1.0), clipped
 
 
+def divergence(tests: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Named divergence tests ``{reason: mask}`` (one bool per member) combined: the mask of
+    diverged members and, per member, the reasons of the tests that fired, joined by ``"; "``
+    (``""`` for a member that did not diverge); ``info["diverged_reason"]`` reports them."""
+    masks = [(why, np.asarray(m, dtype=bool)) for why, m in tests.items()]
+    diverged = np.logical_or.reduce([m for _, m in masks])
+    reasons = np.array(["; ".join(why for why, m in masks if m[i]) for i in range(diverged.size)], dtype=object)
+    return diverged, reasons
+
+
 def finish_members(task, stepped: np.ndarray, d: dict, clean: np.ndarray, obs: np.ndarray,
                    bound: float, penalty: float):
     """The end of a task's env step, shared by the plants' tasks (their ``finish``).
 
-    ``d``: the task's diagnostics (``"diverged"``, ``"reward"``); ``clean``: the sensor
-    readings, a member whose readings leave ``[-bound, bound]`` (or are not finite) counts as
-    diverged; ``obs``: what the agent gets (``clean`` plus any sensor noise).  A diverged
+    ``d``: the task's diagnostics (``"diverged"``, ``"diverged_reason"`` from
+    :func:`divergence`, ``"reward"``); ``clean``: the sensor readings, a member whose
+    readings leave ``[-bound, bound]`` (or are not finite) counts as diverged (and says so in
+    its reason); ``obs``: what the agent gets (``clean`` plus any sensor noise).  A diverged
     member keeps its last finite observation, ends the episode (terminated) and is charged
     ``penalty`` per env step left; members not in ``stepped`` (just reset) get reward 0.
     Returns ``(obs, reward, terminated, truncated, d)``."""
@@ -121,6 +132,10 @@ def finish_members(task, stepped: np.ndarray, d: dict, clean: np.ndarray, obs: n
         outside = ~(np.abs(clean) <= bound).reshape(task.batch, -1).all(axis=1)
     diverged |= stepped & outside
     d["diverged"] = diverged
+    why = np.where(diverged, d["diverged_reason"], "").astype(object)
+    for i in np.flatnonzero(stepped & outside):
+        why[i] = "; ".join(filter(None, (why[i], f"a sensor reading outside +-{bound:g} (obs_bound) or not finite")))
+    d["diverged_reason"] = why
     keep = ~diverged
     task.last_obs[keep] = obs[keep]
     reward = np.where(stepped, d["reward"], 0.0)

@@ -97,8 +97,9 @@ DOC_COMMON = """
       ({n_steps} at the defaults, {episode_time} h / U_c).
     - Termination (divergence): the state is not finite, or the advective CFL number
       ``info["cfl"]`` exceeds ``max_cfl`` (3), or a sensor reading leaves the observation box.
-      Then ``terminated=True``, ``info["diverged"]=True`` and the observation returned is the
-      last finite one.  ``info["cfl"]`` is conservative: it divides the wall-normal velocity
+      Then ``terminated=True``, ``info["diverged"]=True``, ``info["diverged_reason"]`` names
+      the tests that fired (``""`` otherwise) and the observation returned is the last finite
+      one.  ``info["cfl"]`` is conservative: it divides the wall-normal velocity
       by the local Chebyshev spacing, so the wall transpiration counts against the smallest
       spacing.  What ran stable at the defaults: docs/envs.md.{cfl_note}
 
@@ -111,7 +112,7 @@ DOC_COMMON = """
     power ``(4/3) <D> / Re``), ``efficiency`` (``(P_ref - P_pump) / P_input``, the
     pumping power saved per unit actuation power, eq. 4.1 of the seed's Appendix D; NaN
     without actuation), ``net_saving`` (the reward before any divergence penalty), ``time``
-    (h / U_c since reset), ``clipped``, ``cfl`` and ``diverged``.
+    (h / U_c since reset), ``clipped``, ``cfl``, ``diverged`` and ``diverged_reason``.
 
     ## Arguments
 

@@ -17,7 +17,7 @@ import copy
 import numpy as np
 
 from ..physics.channel import D_LAMINAR, FLUX, ChannelParams, ChannelPlant
-from .base import clipped_actions, finish_members
+from .base import clipped_actions, divergence, finish_members
 from .channel_config import INFO_KEYS, QUADRATIC_INFO_KEYS, ChannelDragConfig
 
 __all__ = ["ChannelTask", "load_turbulent_states"]
@@ -178,7 +178,10 @@ class ChannelTask:
                 d["efficiency"] = np.zeros(self.batch)
                 d["net_saving"] = np.zeros(self.batch)
             if cfg.reward == "power":
-                d["diverged"] = ~p.is_finite() | ~(d["cfl"] <= cfg.max_cfl) | ~np.isfinite(net)
+                d["diverged"], d["diverged_reason"] = divergence({
+                    "the state is not finite": ~p.is_finite(),
+                    f"CFL above max_cfl = {cfg.max_cfl:g} (or not finite)": ~(d["cfl"] <= cfg.max_cfl),
+                    "the net saving is not finite": ~np.isfinite(net)})
                 d["reward"] = net
             else:
                 ke = p.kinetic_energy()
@@ -187,10 +190,13 @@ class ChannelTask:
                 d["kinetic_energy"] = ke
                 d["control_norm"] = np.sqrt(vw2)
                 d["reward"] = -(ke / self.energy0 + cfg.control_penalty * vw2 / cfg.a_max**2)
-                d["diverged"] = ~p.is_finite() | ~(ke / self.energy0 <= cfg.max_energy_ratio) | \
-                    ~np.isfinite(d["reward"])
+                tests = {"the state is not finite": ~p.is_finite(),
+                         f"kinetic energy above max_energy_ratio = {cfg.max_energy_ratio:g} times its "
+                         "initial value (or not finite)": ~(ke / self.energy0 <= cfg.max_energy_ratio),
+                         "the reward is not finite": ~np.isfinite(d["reward"])}
                 if not cfg.linear:  # the linear plant has no advection, hence no CFL limit
-                    d["diverged"] |= ~(d["cfl"] <= cfg.max_cfl)
+                    tests[f"CFL above max_cfl = {cfg.max_cfl:g} (or not finite)"] = ~(d["cfl"] <= cfg.max_cfl)
+                d["diverged"], d["diverged_reason"] = divergence(tests)
         return d
 
     @staticmethod
@@ -198,6 +204,7 @@ class ChannelTask:
         out = {k: float(d[k][i]) for k in INFO_KEYS + tuple(k for k in QUADRATIC_INFO_KEYS if k in d)}
         out["clipped"] = int(clipped)
         out["diverged"] = bool(d["diverged"][i])
+        out["diverged_reason"] = str(d["diverged_reason"][i])
         return out
 
     def finish(self, stepped: np.ndarray):

@@ -255,6 +255,7 @@ class _TurbulentTask(_ChannelTask):
         out = {k: float(d[k][i]) for k in TURBULENT_INFO_KEYS + tuple(k for k in QUADRATIC_INFO_KEYS if k in d)}
         out["clipped"] = int(clipped)
         out["diverged"] = bool(d["diverged"][i])
+        out["diverged_reason"] = str(d["diverged_reason"][i])
         return out
 
 
@@ -360,13 +361,14 @@ class ChannelTurbulentEnv(_ChannelEnvBase):
 
     Truncation after ``round(episode_time / control_dt)`` env steps (150); termination on
     divergence (non-finite state, ``info["cfl"]`` above ``max_cfl`` = 3, or a reading
-    outside the box), with ``info["diverged"]`` True and the last finite observation.
+    outside the box), with ``info["diverged"]`` True, ``info["diverged_reason"]`` naming the
+    tests that fired, and the last finite observation.
 
     ``info``: those of ``ChannelDrag3D-v0`` (``drag`` the step's mean D, ``delta_drag``
     ``<D> - 2`` against *laminar*, ``drag_end``, ``p_input``, ``p_pump``, ``efficiency``
     ``(P_ref - P_pump) / P_input`` against D_ref (``ChannelPlant.efficiency(D_ref)`` over the
     step; NaN without actuation), ``net_saving``, ``time``, ``cfl``, ``clipped``,
-    ``diverged``) plus ``drag_reduction``, ``100 (1 - <D> / D_ref)`` %.
+    ``diverged``, ``diverged_reason``) plus ``drag_reduction``, ``100 (1 - <D> / D_ref)`` %.
 
     ## Arguments
 

@@ -129,14 +129,15 @@ DOC_COMMON = """
       one has no advection), or the volume rms of theta exceeds
       ``max_theta_rms`` (default 10; the rolls have about 0.21), or a sensor reading leaves
       the observation box.  Then ``terminated=True``,
-      ``info["diverged"]=True`` and the observation returned is the last finite one.
+      ``info["diverged"]=True``, ``info["diverged_reason"]`` names the tests that fired
+      (``""`` otherwise) and the observation returned is the last finite one.
 
     Stepping a single env after its episode ended (or before reset) raises
     ``gymnasium.error.ResetNeeded``; the vector env autoresets (next step).
 
     ``info``: ``nu_lower``, ``nu_upper``, ``kinetic_energy`` (volume mean of |u|^2/2, in
     (kappa/d)^2), ``control_norm`` (rms of theta_c over the wall), ``time`` (diffusion times
-    since reset), ``clipped``, ``cfl``, ``theta_rms``, ``diverged`` and ``Ra`` (the plant's
+    since reset), ``clipped``, ``cfl``, ``theta_rms``, ``diverged``, ``diverged_reason`` and ``Ra`` (the plant's
     Rayleigh number now; it changes only with ``ra_schedule``).
 
     ## Arguments

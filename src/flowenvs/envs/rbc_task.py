@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..physics.rbc import TAIL_MAX, RBCPlant
-from .base import clipped_actions, finish_members
+from .base import clipped_actions, divergence, finish_members
 from .rbc_config import RBCSuppressConfig, warn_once
 from .rbc_states import developed_start, initial_rolls, unstable_modes
 
@@ -345,9 +345,12 @@ class RBCTask:
                 ms_up = p.fourier.mean_square(p.spectral(p.wall_upper[:, :, None]))[..., 0]
                 d["control_norm"] = np.sqrt(d["control_norm"] ** 2 + ms_up)
             d["Ra"] = np.full(self.batch, p.params.Ra)
-            d["diverged"] = ~p.is_finite() | ~(d["theta_rms"] <= cfg.max_theta_rms)
+            tests = {"the state is not finite": ~p.is_finite(),
+                     f"theta_rms above max_theta_rms = {cfg.max_theta_rms:g} (or not finite)":
+                         ~(d["theta_rms"] <= cfg.max_theta_rms)}
             if not cfg.linear:  # the linear plant has no advection, hence no CFL limit
-                d["diverged"] |= ~(d["cfl"] <= 1.0)
+                tests["CFL above 1 (or not finite)"] = ~(d["cfl"] <= 1.0)
+            d["diverged"], d["diverged_reason"] = divergence(tests)
             if cfg.reward == "nusselt":
                 d["reward"] = -(0.5 * (nu[:, 0] + nu[:, 1]) - 1.0) - cfg.control_penalty * d["control_norm"] ** 2
             else:
@@ -359,6 +362,7 @@ class RBCTask:
         out["Ra"] = float(d["Ra"][i])
         out["clipped"] = int(clipped)
         out["diverged"] = bool(d["diverged"][i])
+        out["diverged_reason"] = str(d["diverged_reason"][i])
         if self.robust:  # the realised mismatch of this episode
             out["Pr"] = float(self.plant.params.Pr)
             out["actuator_lag"] = float(self.real_lag[i])
