@@ -20,7 +20,9 @@ Choi, Moin & Kim report about 25% drag reduction at Re_tau 180 (y+ = 10, gain 1)
 minimal box and 16 x 65 x 16 grid are coarser than theirs.  Writes ``summary.json`` and
 ``drag.png`` (D against time, per agent: mean over seeds and min-max band) and the time
 series (``series.npz``: ``<agent>_time``, ``_drag``, ``_p_input``, ``_p_pump``, ``_clipped``,
-members x samples) into ``--out``.
+members x samples; and at the end of each env step ``_tke``, the fluctuation energy about the
+horizontal means per unit plan area, ``int <u'u' + v'v' + w'w'>/2 dy``, and ``_fik``, the
+drag the Reynolds stress accounts for, ``ChannelPlant.fik_drag``: 2 when laminar) into ``--out``.
 About 0.15 s per env step per member on a shared 2-core CPU: 3 seeds x 300 steps x 2 agents
 is about 5 minutes (the report's box: about 1.2 s per env step per member, 39 minutes).  One
 h/U_c is t+ = Re_tau^2 / Re: 7.5 in the minimal box, 4.0 in the report's (there 30 h/U_c ends
@@ -53,16 +55,20 @@ def run(agent_name: str, seeds, env_kw: dict, gain: float, bar=None) -> dict:
     agent = make_agent(agent_name, vec, SimpleNamespace(opposition_gain=gain))
     obs, info = vec.reset(seed=[int(s) for s in seeds])
     series = {k: [np.asarray(info[k], dtype=float)] for k in ("time", "drag")}
-    for k in ("p_input", "p_pump", "clipped"):
+    for k in ("p_input", "p_pump", "clipped", "tke", "fik"):
         series[k] = []
+    plant = vec.plant
     start = np.ones(len(seeds), dtype=bool)
     diverged = np.zeros(len(seeds), dtype=bool)
     for _ in range(vec.max_steps):
         action, _ = agent.predict(obs, episode_start=start, deterministic=True)
         start[:] = False
         obs, r, term, trunc, info = vec.step(action)
-        for k in series:
+        for k in ("time", "drag", "p_input", "p_pump", "clipped"):
             series[k].append(np.asarray(info[k], dtype=float))
+        prof = plant.fluctuation_profiles()  # the state at the end of the env step
+        series["tke"].append(0.5 * plant.cheb.integrate(prof["uu"] + prof["vv"] + prof["ww"]))
+        series["fik"].append(plant.fik_drag())
         diverged |= np.asarray(info["diverged"], dtype=bool)
         if bar is not None:
             bar.update(1)
@@ -141,7 +147,7 @@ def main(argv=None):
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     np.savez_compressed(out / "series.npz", seeds=np.asarray(args.seeds),
                         **{f"{name}_{k}": v for name, ep in eps.items() for k, v in ep.items()
-                           if k in ("time", "drag", "p_input", "p_pump", "clipped")})
+                           if k in ("time", "drag", "p_input", "p_pump", "clipped", "tke", "fik")})
     print(f"ChannelTurbulent-v0 {env_kw}, seeds {args.seeds}, D_ref {cfg.reference_drag:.4g} "
           f"(Re_tau {cfg.re_tau:.1f}), second half of {args.episode_time:g} h/U_c, {wall:.0f} s\n")
     print("| agent | <D> | DR % vs D_ref | DR % vs zero | P_input | efficiency | net saving | clipped/step |")
