@@ -114,7 +114,12 @@ def developed_state(
         )
         _DEVELOPED[key] = st
         return st
-    ckpt = cache_path("rbc-developed", spec, suffix=".partial.npz", create=True) if cache else None
+    ckpt = None
+    if cache:
+        try:
+            ckpt = cache_path("rbc-developed", spec, suffix=".partial.npz", create=True)
+        except OSError:  # an unwritable cache: no checkpoint (the warning comes with the entry)
+            pass
     st = _spin_up(p, t_spin, int(seed), amplitude, progress, checkpoint=ckpt)
     if cache:
         arr = dict(X=st.X, times=st.times, nusselt=st.nusselt)
@@ -125,7 +130,8 @@ def developed_state(
             save_npz_entry(path, spec, dict(nusselt_mean=st.nusselt_mean, nusselt_std=st.nusselt_std, tails=st.tails),
                            **arr)
             st = replace(st, path=path)
-            ckpt.unlink(missing_ok=True)
+            if ckpt is not None:
+                ckpt.unlink(missing_ok=True)
         except OSError as e:  # an unwritable cache: keep the state in memory, say so
             import warnings
 
@@ -194,7 +200,15 @@ def _spin_up(p: RBCParams, t_spin: float, seed: int, amplitude: float, progress:
         done, times, nus = resumed
 
     def save():
-        save_state(checkpoint, plant, dict(times=np.asarray(times), nusselt=np.asarray(nus)), spec=spec, done=done)
+        nonlocal checkpoint
+        try:
+            save_state(checkpoint, plant, dict(times=np.asarray(times), nusselt=np.asarray(nus)), spec=spec, done=done)
+        except OSError as e:  # a full or unwritable disk: go on without checkpoints, say so
+            import warnings
+
+            warnings.warn(f"could not write the spin-up checkpoint {checkpoint} ({e}); going on without one",
+                          RuntimeWarning, stacklevel=3)
+            checkpoint = None
 
     bar = None
     if progress:
