@@ -1,6 +1,6 @@
 """Grid convergence of the time-mean Nusselt number of the 2D convection presets (issue 10).
 
-For each preset row tried (its Ra, Pr = 7, Lx = 2 pi): the plant on the preset grid and dt
+For each preset row tried (its Ra, Pr = 7 unless ``--pr``, Lx = 2 pi): the plant on the preset grid and dt
 and on a finer grid (``--factor`` times the points in each direction, Fourier even,
 Chebyshev rounded down to an odd count, the same dt), both started from the same state:
 the env's developed state on the preset grid (``developed_state``, 150 free-fall times,
@@ -8,16 +8,22 @@ seed 0), carried over to the finer grid as the same Fourier series and the same 
 polynomial (``rbc_nu_validation.regrid``).  Starting both from one state keeps them on
 one roll state (2D periodic convection has several, with Nu a few percent apart), so that
 the difference is the grid's.  The first ``--skip`` free-fall times of both records are
-dropped; the means over the common window carry the standard error of block means.
+dropped; the means over the common window carry the standard error of block means.  The
+table also says how long the two Nu(t) stay together pointwise (the largest difference up
+to 5, 15 and 25 free-fall times, and the first 1% departure): before the chaos of the flow
+separates them, that difference is the grid's alone, so a short fine-grid run bounds the
+grid error where a long one costs too much (Ra 1e6: 768 x 145 is about 2.5 times the cost
+of the preset's 512 x 97 per step).
 
 Usage (outputs under /work/runs/issue10/convergence unless --out):
 
     export OPENBLAS_NUM_THREADS=1 FLOWENVS_FFT_WORKERS=1
     python scripts/rbc_nu_convergence.py --ra 3e4 --t-avg 1000
     python scripts/rbc_nu_convergence.py --ra 1e5 --t-avg 400
+    python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 30 --skip 0 --block 10
     python scripts/rbc_nu_convergence.py --table     # prints and writes convergence_table.md
 
-The preset-grid record of a Ra is the validation run's (``rbc_nu_validation.py run --pr 7``)
+The preset-grid record of a Ra is the validation run's (``rbc_nu_validation.py run``, same Pr)
 when that exists in ``--validation`` (same start, grid and dt), else it is run here.
 """
 
@@ -32,11 +38,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from rbc_nu_validation import block_stats, case_name, preset_params, run_case  # noqa: E402
+from rbc_nu_validation import (  # noqa: E402
+    block_stats, case_name, pointwise, pointwise_text, preset_params, run_case,
+)
 
 DEFAULT_OUT = Path("/work/runs/issue10/convergence")
 DEFAULT_VAL = Path("/work/runs/issue10/validation")
-ROWS = (3e4, 1e5, 1e6)
+ROWS = ((3e4, 7.0), (1e5, 7.0), (1e6, 7.0), (1e6, 0.71))
 
 
 def fine_grid(nx, nz, factor):
@@ -47,8 +55,7 @@ def fine_grid(nx, nz, factor):
     return nxf, nzf
 
 
-def run_row(Ra, t_avg, factor, out, val, sample, log):
-    Pr = 7.0
+def run_row(Ra, Pr, t_avg, factor, out, val, sample, log):
     p = preset_params(Ra, Pr)
     base = Path(val) / f"{case_name(Ra, Pr)}_flowenvs.json"
     if not base.exists():
@@ -63,19 +70,19 @@ def run_row(Ra, t_avg, factor, out, val, sample, log):
 def table(out, val, skip, block, tol=0.01):
     out, val = Path(out), Path(val)
     lines = [
-        "| quantity | case (Pr 7, Lx = 2 pi) | preset grid (dt) | Nu preset | finer grid | Nu finer | difference | "
-        "tolerance | window | spectral tails preset (Fourier / Chebyshev) | command |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| quantity | case (Lx = 2 pi) | preset grid (dt) | Nu preset | finer grid | Nu finer | difference | "
+        "tolerance | window | pointwise (one start) | spectral tails preset (Fourier / Chebyshev) | command |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     rows = []
-    for Ra in ROWS:
-        name = case_name(Ra, 7.0)
+    for Ra, Pr in ROWS:
+        name = case_name(Ra, Pr)
         base = val / f"{name}_flowenvs.json"
         if not base.exists():
             base = out / f"{name}_flowenvs.json"
         fines = sorted(out.glob(f"{name}_fine*_flowenvs.json"))
         if not base.exists() or not fines:
-            lines.append(f"| time-mean Nu | Ra {Ra:.0e} | - | - | - | - | not run | {tol:.0%} | - | - |")
+            lines.append(f"| time-mean Nu | Ra {Ra:.0e}, Pr {Pr:g} | - | - | - | - | not run | {tol:.0%} | - | - | - | - |")
             continue
         a = json.loads(base.read_text())
         for fb in fines:
@@ -86,13 +93,16 @@ def table(out, val, skip, block, tol=0.01):
             d = (sa["mean"] - sb["mean"]) / sb["mean"]
             e = math.hypot(sa["sem"], sb["sem"]) / sb["mean"]
             ok = abs(d) <= tol
-            rows.append(dict(Ra=Ra, preset=sa, fine=sb, diff=d, err=e, ok=ok, fine_grid=[b["nx"], b["nz"]]))
+            pw = pointwise(a, b)
+            rows.append(dict(Ra=Ra, Pr=Pr, preset=sa, fine=sb, diff=d, err=e, ok=ok, fine_grid=[b["nx"], b["nz"]],
+                             pointwise=pw))
             lines.append(
-                f"| time-mean Nu | Ra {Ra:.0e} | {a['nx']} x {a['nz']} ({a['dt']:g}) | {sa['mean']:.4f} +- {sa['sem']:.4f} | "
+                f"| time-mean Nu | Ra {Ra:.0e}, Pr {Pr:g} | {a['nx']} x {a['nz']} ({a['dt']:g}) | {sa['mean']:.4f} +- {sa['sem']:.4f} | "
                 f"{b['nx']} x {b['nz']} ({b['dt']:g}) | {sb['mean']:.4f} +- {sb['sem']:.4f} | {d:+.3%} +- {e:.3%} | "
                 f"{tol:.0%} {'passes' if ok else '**fails**'} | t_ff {sa['t0']:.0f}-{sa['t1']:.0f} after the developed "
-                f"start ({sa['n_blocks']} blocks of {block:g}) | {a['tails_end']['fourier']:.1e} / "
-                f"{a['tails_end']['chebyshev']:.1e} | scripts/rbc_nu_convergence.py --ra {Ra:.0e} |"
+                f"start ({sa['n_blocks']} blocks of {block:g}) | {pointwise_text(pw)} | "
+                f"{a['tails_end']['fourier']:.1e} / {a['tails_end']['chebyshev']:.1e} | "
+                f"scripts/rbc_nu_convergence.py --ra {Ra:.0e} --pr {Pr:g} |"
             )
     text = "\n".join(lines)
     print(text)
@@ -104,6 +114,7 @@ def table(out, val, skip, block, tol=0.01):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ra", type=float, action="append", help="preset row(s) to run (the row's Ra)")
+    ap.add_argument("--pr", type=float, default=7.0, help="Prandtl number of the rows run")
     ap.add_argument("--t-avg", type=float, default=400.0, help="free-fall times after the developed start")
     ap.add_argument("--factor", type=float, default=1.5)
     ap.add_argument("--sample", type=float, default=0.1)
@@ -118,7 +129,7 @@ def main(argv=None):
         print(time.strftime("%H:%M:%S"), s, flush=True)
 
     for Ra in args.ra or []:
-        run_row(Ra, args.t_avg, args.factor, args.out, args.validation, args.sample, log)
+        run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log)
     if args.table or not args.ra:
         table(args.out, args.validation, args.skip, args.block)
     return 0

@@ -292,6 +292,28 @@ def compare(a, b, skip, block, t_max=None):
     return sa, sb, diff, err
 
 
+def pointwise(a, b, marks=(5.0, 15.0, 25.0), rel=0.01):
+    """How long two records from one start stay together, before chaos separates them.
+
+    Returns dict(max_abs={mark: max |Nu_a - Nu_b| over t <= mark}, first_departure=the first
+    t at which they differ by more than ``rel`` of ``Nu_b`` (None: never)) on the samples of
+    ``a`` (``b`` interpolated onto them); marks beyond the common window are left out."""
+    ta, na = np.asarray(a["t"], float), np.asarray(a["nu"], float)
+    tb, nb = np.asarray(b["t"], float), np.asarray(b["nu"], float)
+    m = ta <= min(ta[-1], tb[-1]) + 1e-9
+    ta, na = ta[m], na[m]
+    d = np.abs(na - np.interp(ta, tb, nb))
+    out = {float(t): float(d[ta <= t + 1e-9].max()) for t in marks if t <= ta[-1] + 1e-9}
+    far = np.flatnonzero(d > rel * np.abs(np.interp(ta, tb, nb)))
+    return dict(max_abs=out, first_departure=float(ta[far[0]]) if far.size else None)
+
+
+def pointwise_text(pw):
+    s = ", ".join(f"{v:.1e} up to {t:g}" for t, v in pw["max_abs"].items())
+    dep = pw["first_departure"]
+    return f"max abs(dNu) {s} t_ff; first 1% departure " + ("none" if dep is None else f"at {dep:.0f} t_ff")
+
+
 def table(out, skip, block, tol=0.02, md_name="validation_table.md"):
     out = Path(out)
     rows = []
@@ -315,11 +337,12 @@ def table(out, skip, block, tol=0.02, md_name="validation_table.md"):
         sa, sb, diff, err = compare(a, b, skip, block)
         part = " (partial: run cut off)" if a.get("partial") or b.get("partial") else ""
         ok = abs(diff) <= tol
-        rows.append(dict(case=name, flowenvs=sa, dedalus=sb, diff=diff, err=err, ok=ok))
+        pw = pointwise(a, b)
+        rows.append(dict(case=name, flowenvs=sa, dedalus=sb, diff=diff, err=err, ok=ok, pointwise=pw))
         lines.append(
             f"| time-mean Nu | Ra {Ra:.0e}, Pr {Pr:g} | {sa['mean']:.3f} +- {sa['sem']:.3f} ({a['nx']} x {a['nz']}, "
             f"dt {a['dt']:g}) | {sb['mean']:.3f} +- {sb['sem']:.3f} ({b['nx']} x {b['nz']}, {b.get('timestepper', '')}) | "
-            f"{diff:+.3%} +- {err:.3%} | {tol:.0%} {'passes' if ok else '**fails**'} | t_ff {sa['t0']:.0f}-{sa['t1']:.0f} "
+            f"{diff:+.3%} +- {err:.3%}; {pointwise_text(pw)} | {tol:.0%} {'passes' if ok else '**fails**'} | t_ff {sa['t0']:.0f}-{sa['t1']:.0f} "
             f"after the start{part} ({sa['n_blocks']} blocks of {block:g}) | scripts/rbc_nu_validation.py, "
             f"scripts/dedalus_rbc.py |"
         )
