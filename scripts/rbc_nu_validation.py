@@ -26,6 +26,10 @@ Usage (outputs under /work/runs/issue10/validation unless --out):
         --start /work/runs/issue10/validation/ra1e+05_pr7_start.npz
     python scripts/rbc_nu_validation.py table     # prints and writes validation_table.md
 
+Where the env's 150 t_ff spin-up does not fit in one sitting, ``partial --ra RA --pr PR``
+writes ``<case>_partial_start.npz`` from the spin-up's checkpoint in the cache (the state
+where it stopped); ``run --start-npz`` and ``dedalus_rbc.py --start`` then both start there.
+
 ``run`` checkpoints (``<case>_flowenvs_ckpt.npz``) and resumes with ``--resume``.  The
 multistep history is not checkpointed: a resumed run restarts SBDF2 from one state, as
 ``RBCPlant.reset`` does.
@@ -250,6 +254,37 @@ def seed_start(Ra, Pr, from_ra, out, log=print):
     return path
 
 
+def partial_start(Ra, Pr, out, log=print):
+    """A start from the env's developed-state spin-up of the case while it is still being
+    built: the state of its checkpoint in the cache (``<key>.partial.npz``,
+    :func:`flowenvs.physics.rbc.developed_state`), written as ``<case>_partial_start.npz``.
+    For a comparison of the two codes when the 150 t_ff spin-up does not fit in one sitting;
+    the record says how far the spin-up had gone."""
+    from flowenvs.cache import cache_path
+    from flowenvs.physics.rbc import RBCPlant, free_fall_time
+    from flowenvs.physics.rbc_developed import _load_checkpoint, _state_spec, default_spinup_time
+
+    p = preset_params(Ra, Pr)
+    t_spin = default_spinup_time(Ra, Pr)
+    spec = _state_spec(p, t_spin, 0, 1.0e-3)  # developed_state's defaults: seed 0, amplitude 1e-3
+    ckpt = cache_path("rbc-developed", spec, suffix=".partial.npz", create=False)
+    plant = RBCPlant(p)
+    got = _load_checkpoint(ckpt, plant, json.loads(json.dumps(spec, sort_keys=True, default=float)))
+    if got is None:
+        raise SystemExit(f"no usable spin-up checkpoint for Ra={Ra:g}, Pr={Pr:g} at {ckpt}")
+    done, times, nus = got
+    tff = free_fall_time(Ra, Pr)
+    t_tff = float(plant.t[0]) / tff
+    path = Path(out) / f"{case_name(Ra, Pr)}_partial_start.npz"
+    Path(out).mkdir(parents=True, exist_ok=True)
+    tail = np.asarray(times) >= times[-1] * (2.0 / 3.0)
+    export_start(plant, path, dict(Ra=Ra, Pr=Pr, nx=p.nx, nz=p.nz, dt=p.dt, seed=0, t_spin_tff=t_tff,
+                                   steps=done, spinup_nu_last_third=float(np.mean(np.asarray(nus)[tail])),
+                                   source="flowenvs developed_state spin-up checkpoint (partial)"))
+    log(f"start from the spin-up checkpoint at {t_tff:.1f} of {t_spin / tff:.0f} t_ff ({done} steps) written to {path}")
+    return path
+
+
 # ----------------------------------------------------------------------------- comparison
 def load(path):
     with open(path) as fh:
@@ -377,6 +412,10 @@ def main(argv=None):
     sd.add_argument("--pr", type=float, required=True)
     sd.add_argument("--from-ra", type=float, required=True)
     sd.add_argument("--out", default=str(DEFAULT_OUT))
+    pa = sub.add_parser("partial", help="write a start from the env's spin-up checkpoint (a spin-up in progress)")
+    pa.add_argument("--ra", type=float, required=True)
+    pa.add_argument("--pr", type=float, required=True)
+    pa.add_argument("--out", default=str(DEFAULT_OUT))
     a = sub.add_parser("all", help="every case's flowenvs side, then the table (hours)")
     a.add_argument("--t-avg", type=float, default=300.0)
     a.add_argument("--out", default=str(DEFAULT_OUT))
@@ -391,6 +430,8 @@ def main(argv=None):
                  log=log)
     elif args.cmd == "seed":
         seed_start(args.ra, args.pr, args.from_ra, args.out, log=log)
+    elif args.cmd == "partial":
+        partial_start(args.ra, args.pr, args.out, log=log)
     elif args.cmd == "table":
         table(args.out, args.skip, args.block, md_name=args.md)
     else:
