@@ -20,7 +20,9 @@ Usage (outputs under /work/runs/issue10/convergence unless --out):
     export OPENBLAS_NUM_THREADS=1 FLOWENVS_FFT_WORKERS=1
     python scripts/rbc_nu_convergence.py --ra 3e4 --t-avg 1000
     python scripts/rbc_nu_convergence.py --ra 1e5 --t-avg 400
-    python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 30 --skip 0 --block 10
+    python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 20 \
+        --start-npz /work/runs/issue10/validation/ra1e+06_pr0.71_partial_start.npz
+    python scripts/rbc_nu_convergence.py --table --skip 0 --block 2
     python scripts/rbc_nu_convergence.py --table     # prints and writes convergence_table.md
 
 The preset-grid record of a Ra is the validation run's (``rbc_nu_validation.py run``, same Pr)
@@ -55,16 +57,16 @@ def fine_grid(nx, nz, factor):
     return nxf, nzf
 
 
-def run_row(Ra, Pr, t_avg, factor, out, val, sample, log):
+def run_row(Ra, Pr, t_avg, factor, out, val, sample, log, start_npz=None):
     p = preset_params(Ra, Pr)
     base = Path(val) / f"{case_name(Ra, Pr)}_flowenvs.json"
     if not base.exists():
         base = Path(out) / f"{case_name(Ra, Pr)}_flowenvs.json"
         if not base.exists() or json.loads(base.read_text())["t"][-1] < t_avg - 1e-6:
-            run_case(Ra, Pr, t_avg, sample, out, log=log)
+            run_case(Ra, Pr, t_avg, sample, out, start_npz=start_npz, log=log)
     nxf, nzf = fine_grid(p.nx, p.nz, factor)
     tag = f"fine{nxf}x{nzf}"
-    run_case(Ra, Pr, t_avg, sample, out, nx=nxf, nz=nzf, tag=tag, log=log)
+    run_case(Ra, Pr, t_avg, sample, out, nx=nxf, nz=nzf, tag=tag, start_npz=start_npz, log=log)
 
 
 def table(out, val, skip, block, tol=0.01):
@@ -115,6 +117,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ra", type=float, action="append", help="preset row(s) to run (the row's Ra)")
     ap.add_argument("--pr", type=float, default=7.0, help="Prandtl number of the rows run")
+    ap.add_argument("--start-npz", default=None,
+                    help="start both grids from this coefficient file (rbc_nu_validation.py format) "
+                         "instead of the developed state")
     ap.add_argument("--t-avg", type=float, default=400.0, help="free-fall times after the developed start")
     ap.add_argument("--factor", type=float, default=1.5)
     ap.add_argument("--sample", type=float, default=0.1)
@@ -129,7 +134,8 @@ def main(argv=None):
         print(time.strftime("%H:%M:%S"), s, flush=True)
 
     for Ra in args.ra or []:
-        run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log)
+        run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log,
+                start_npz=args.start_npz)
     if args.table or not args.ra:
         table(args.out, args.validation, args.skip, args.block)
     return 0
