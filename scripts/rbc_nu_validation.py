@@ -260,26 +260,20 @@ def partial_start(Ra, Pr, out, log=print):
     :func:`flowenvs.physics.rbc.developed_state`), written as ``<case>_partial_start.npz``.
     For a comparison of the two codes when the 150 t_ff spin-up does not fit in one sitting;
     the record says how far the spin-up had gone."""
-    from flowenvs.cache import cache_path
-    from flowenvs.physics.rbc import RBCPlant, free_fall_time
-    from flowenvs.physics.rbc_developed import _load_checkpoint, _state_spec, default_spinup_time
+    from flowenvs.physics.rbc import free_fall_time
+    from flowenvs.physics.rbc_developed import default_spinup_time, spinup_checkpoint
 
     p = preset_params(Ra, Pr)
-    t_spin = default_spinup_time(Ra, Pr)
-    spec = _state_spec(p, t_spin, 0, 1.0e-3)  # developed_state's defaults: seed 0, amplitude 1e-3
-    ckpt = cache_path("rbc-developed", spec, suffix=".partial.npz", create=False)
-    plant = RBCPlant(p)
-    got = _load_checkpoint(ckpt, plant, json.loads(json.dumps(spec, sort_keys=True, default=float)))
+    got = spinup_checkpoint(p)  # developed_state's own spin-up (seed 0), as the env builds it
     if got is None:
-        raise SystemExit(f"no usable spin-up checkpoint for Ra={Ra:g}, Pr={Pr:g} at {ckpt}")
-    done, times, nus = got
+        raise SystemExit(f"no usable spin-up checkpoint for Ra={Ra:g}, Pr={Pr:g} in the cache")
+    plant, done = got
+    t_spin = default_spinup_time(Ra, Pr)
     tff = free_fall_time(Ra, Pr)
     t_tff = float(plant.t[0]) / tff
     path = Path(out) / f"{case_name(Ra, Pr)}_partial_start.npz"
     Path(out).mkdir(parents=True, exist_ok=True)
-    tail = np.asarray(times) >= times[-1] * (2.0 / 3.0)
-    export_start(plant, path, dict(Ra=Ra, Pr=Pr, nx=p.nx, nz=p.nz, dt=p.dt, seed=0, t_spin_tff=t_tff,
-                                   steps=done, spinup_nu_last_third=float(np.mean(np.asarray(nus)[tail])),
+    export_start(plant, path, dict(Ra=Ra, Pr=Pr, nx=p.nx, nz=p.nz, dt=p.dt, seed=0, t_spin_tff=t_tff, steps=done,
                                    source="flowenvs developed_state spin-up checkpoint (partial)"))
     log(f"start from the spin-up checkpoint at {t_tff:.1f} of {t_spin / tff:.0f} t_ff ({done} steps) written to {path}")
     return path

@@ -223,6 +223,13 @@ def test_interrupted_spinup_resumes_bit_for_bit(cache, monkeypatch):
     from flowenvs.physics.state_io import read_meta
 
     assert read_meta(ck)["extra"]["done"] == 3 * round(0.5 * rbc.free_fall_time(5e4, 7.0) / 5e-5) < 800
+    # the state where it stopped can be read (rbcdev.spinup_checkpoint): that of a spin-up of
+    # exactly those steps, bit for bit; another seed has no checkpoint
+    monkeypatch.setattr(rbc.RBCPlant, "step", real_step)
+    plant, done = rbcdev.spinup_checkpoint(p, 0.04, seed=3)
+    assert done == read_meta(ck)["extra"]["done"] and plant.t[0] == pytest.approx(done * p.dt, rel=1e-12)
+    assert np.array_equal(plant.X[0], rbcdev._spin_up(p, done * p.dt, 3, 1e-3, False).X)
+    assert rbcdev.spinup_checkpoint(p, 0.04, seed=4) is None and ck.exists()
     calls.clear()
 
     def count(self, *a, **k):

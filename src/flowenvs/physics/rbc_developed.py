@@ -13,7 +13,8 @@ from ..cache import load_npz_entry, save_npz_entry
 from .rbc import RBCParams, RBCPlant
 from .rbc_presets import check_rayleigh, free_fall_time, spectral_tails
 
-__all__ = ["CHECKPOINT_WALL_S", "DEVELOPED_VERSION", "DevelopedState", "default_spinup_time", "developed_state"]
+__all__ = ["CHECKPOINT_WALL_S", "DEVELOPED_VERSION", "DevelopedState", "default_spinup_time", "developed_state",
+           "spinup_checkpoint"]
 
 
 DEVELOPED_VERSION = 1
@@ -141,6 +142,29 @@ def developed_state(
     return st
 
 
+def spinup_checkpoint(params: RBCParams, t_spin: float | None = None, seed: int = 0, *,
+                      amplitude: float = 1.0e-3):
+    """The state of :func:`developed_state`'s spin-up (same arguments) where its checkpoint in
+    the cache last stopped, while the entry is still being built: ``(plant, done)``, an
+    ``RBCPlant`` holding it and the solver steps done, or ``None`` if there is no usable
+    checkpoint (an unusable one is reported and removed, as :func:`developed_state` does).
+    For a look at, or a start from, a spin-up too long for one sitting."""
+    from ..cache import cache_path
+
+    p = params
+    t_spin = default_spinup_time(p.Ra, p.Pr) if t_spin is None else float(t_spin)
+    spec = _state_spec(p, t_spin, seed, amplitude)
+    plant = RBCPlant(p)
+    got = _load_checkpoint(cache_path("rbc-developed", spec, suffix=".partial.npz", create=False), plant,
+                           _file_spec(spec))
+    return None if got is None else (plant, got[0])
+
+
+def _file_spec(spec: dict) -> dict:
+    """``spec`` as a checkpoint file holds it (JSON: tuples become lists, keys sorted)."""
+    return json.loads(json.dumps(spec, sort_keys=True, default=float))
+
+
 def _grid_text(p: RBCParams) -> str:
     g = f"{p.nx} x {p.nz}" if p.ndim == 2 else f"{p.nx} x {p.ny} x {p.nz}"
     return f"Ra={p.Ra:g}, Pr={p.Pr:g}, grid {g} (nx{' x ny' if p.ndim == 3 else ''} x nz), dt={p.dt:g}, {p.scheme}"
@@ -182,7 +206,7 @@ def _spin_up(p: RBCParams, t_spin: float, seed: int, amplitude: float, progress:
     from .state_io import save_state
 
     plant = RBCPlant(p)
-    spec = json.loads(json.dumps(_state_spec(p, t_spin, seed, amplitude), sort_keys=True, default=float))
+    spec = _file_spec(_state_spec(p, t_spin, seed, amplitude))
     total = int(math.ceil(t_spin / p.dt - 1e-9))
     chunk = max(1, min(total, int(round(0.5 * free_fall_time(p.Ra, p.Pr) / p.dt))))
     resumed = _load_checkpoint(checkpoint, plant, spec)
