@@ -473,6 +473,37 @@ def test_grouped_blocks_equal_dense_products(cplx_A, cplx_x, B, monkeypatch):
     assert isinstance(GroupedBlocks.of(split_complex(distinct)), tuple)  # nothing shared: the pair
 
 
+@pytest.mark.parametrize("segments, n", [(1, 9), (2, 14), (2, 9 * 2), (3, 12)])
+@pytest.mark.parametrize("B", [1, 4])
+def test_symmetric_solver_segments_equal_the_dense_solve(segments, n, B):
+    """Operators that commute with the reversal of the node order within each of
+    ``segments`` fields (rows scaled by a sign) are solved on even and odd halves, from the
+    inverse or from the operator itself, with modes sharing an operator: the same as the
+    dense solve to round-off; an operator without the symmetry is refused."""
+    from flowenvs.core.imex import SymmetricSolver
+
+    rng = np.random.default_rng(RNG_SEED)
+    ns = n // segments
+    R = np.kron(np.eye(segments), np.eye(ns)[::-1])  # the reversal within each field
+    r, m = 3, 5
+    rep = np.array([0, 1, 0, 2, 1])
+    sign = np.ones((m, n))
+    sign[:, 1] = -1.0  # one row per mode taken with the opposite sign
+    sign[rep == 2] = 1.0
+    SA = rng.standard_normal((r, n, n)) + 1j * rng.standard_normal((r, n, n))
+    SA = 0.5 * (SA + R @ SA @ R) + 3 * n * np.eye(n)  # S A commutes with R
+    A = sign[[0, 1, 3]][..., None] * SA  # the operators themselves (S^2 = 1)
+    x = rng.standard_normal((B, m, n)) + 1j * rng.standard_normal((B, m, n))
+    ref = np.linalg.solve(A[rep][None], x[..., None])[..., 0]
+    for S in (SymmetricSolver(np.linalg.inv(SA), rep, sign, segments=segments),
+              SymmetricSolver(None, rep, sign, segments=segments, operator=SA)):
+        np.testing.assert_allclose(S(x), ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+    with pytest.raises(ValueError, match="reflection"):
+        SymmetricSolver(None, rep, sign, segments=segments, operator=SA + 0.1 * rng.standard_normal((r, n, n)))
+    with pytest.raises(ValueError, match="segments"):
+        SymmetricSolver(None, rep, sign, segments=5, operator=SA)
+
+
 def test_helmholtz_dirichlet_residual_and_closed_form():
     n = 24
     g = ChebyshevGrid(n, -1.0, 1.0)

@@ -235,3 +235,51 @@ def test_batched_plant_equals_single_plants(ndim, B):
         np.testing.assert_allclose(one.X[0], plant.X[b], rtol=0, atol=1e-13 * np.abs(plant.X).max())
         if Y is not None:
             np.testing.assert_allclose(one.Y[0], plant.Y[b], rtol=0, atol=1e-13 * np.abs(plant.Y).max())
+
+
+@pytest.mark.parametrize("kw", [dict(nx=16, nz=49), dict(nx=8, ny=8, alpha_y=1.0, nz=49)], ids=["2d", "3d"])
+def test_even_odd_solve_is_a_backward_stable_solve(kw):
+    """From 96 unknowns per mode the (w, theta) solve works on even and odd halves
+    (z -> 1 - z; in 3D one inverse also serves +ky and -ky): it solves the dense operator
+    as well as its dense inverse does (backward error near eps, both about 1e-15)."""
+    from flowenvs.core.blocks import apply_blocks, split_complex
+    from flowenvs.core.imex import SymmetricSolver
+
+    pl = RBCPlant(RBCParams(**kw))
+    s, sch = pl.sys_wt, pl.stepper.scheme
+    a, b = sch.a[0], pl.params.dt * sch.b[0]
+    S = s.solver(a, b)
+    assert isinstance(S, SymmetricSolver)
+    A = s.operator(a, b)
+    x = np.random.default_rng(0).standard_normal((2, pl.n_modes, A.shape[-1])) * (1 + 1j)
+    scale = np.abs(A).max(axis=(1, 2))[None, :, None]
+    for y in (apply_blocks(S, x), apply_blocks(split_complex(s.inverse(a, b)), x)):
+        r = np.einsum("mij,bmj->bmi", A, y) - x
+        assert (np.abs(r) / (scale * np.abs(y).max(axis=2, keepdims=True))).max() < 5e-15
+    # where the split does not pay, or a finite wall breaks the symmetry, the solve stays dense
+    for other in (dict(kw, nz=33), dict(kw, wall_lower=(0.1, 1.0))):
+        assert not isinstance(RBCPlant(RBCParams(**other)).sys_wt.solver(a, b), SymmetricSolver)
+
+
+def test_even_odd_solve_steps_as_the_dense_one(monkeypatch):
+    """A nonlinear, actuated 2D flow at nz = 49 stepped 40 times with the even/odd solve and
+    with the dense one stays the same to round-off (the two differ in the order of the sums
+    only; the growing flow amplifies the difference a little)."""
+    p = RBCParams(Ra=5e4, nx=32, nz=49, dt=5e-5)
+    rng = np.random.default_rng(5)
+    plants = [RBCPlant(p)]
+    z = plants[0].cheb.z
+    X = np.zeros((1, 16, 98), complex)
+    amp = 0.1 * (rng.standard_normal((2, 4)) + 1j * rng.standard_normal((2, 4)))
+    X[0, 1:5, : p.nz] = amp[0][:, None] * np.sin(np.pi * z) ** 2  # w = dw/dz = 0 at the walls
+    X[0, 1:5, p.nz :] = amp[1][:, None] * np.sin(np.pi * z)
+    monkeypatch.setattr(RBCPlant, "REFLECT_MIN_ROWS", 10**9)
+    plants.append(RBCPlant(p))
+    wall = plants[0].wall_from_values(0.2 * np.cos(2 * np.pi * np.arange(32) / 32)[None])
+    for pl in plants:
+        pl.reset(X)
+        pl.step(wall, 40)
+    assert type(plants[0].stepper.systems[0].solver(1.5, 1e-4)) is not type(plants[1].stepper.systems[0].solver(1.5, 1e-4))
+    assert plants[1].nusselt()[0, 0] > 1.3  # the flow has grown well beyond the start
+    d = np.abs(plants[0].X - plants[1].X).max()
+    assert 0 < d < 1e-11 * np.abs(plants[1].X).max()  # 2.3e-12 reached

@@ -66,42 +66,66 @@ class SymmetricSolver:
     * Reflection: with the rows scaled by ``sign`` (+-1), the operator commutes with the
       reversal of the node order (``y -> -y`` on a symmetric grid), so in the basis of even and
       odd node combinations its inverse is two blocks of about ``n/2``: a quarter of the
-      flops and half the memory of the dense inverse.
+      flops and half the memory of the dense inverse.  With ``segments = s`` the unknown
+      vector is ``s`` fields of ``n / s`` nodes each (``[w | theta]``) and the reflection
+      reverses the node order within each field.
 
     Built by :meth:`BlockSystem.solver` when the system declares ``shared_modes`` and/or
-    ``reflect_sign``; called as ``solver(x)`` on ``(B, m, n)`` right-hand sides.
+    ``reflect_sign`` (and ``reflect_segments``); called as ``solver(x)`` on ``(B, m, n)``
+    right-hand sides.
     """
 
-    def __init__(self, inv_rep: np.ndarray, rep: np.ndarray, sign: np.ndarray | None, tol: float = 1e-6):
-        r, n, _ = inv_rep.shape
+    def __init__(self, inv_rep: np.ndarray, rep: np.ndarray, sign: np.ndarray | None, tol: float = 1e-6,
+                 segments: int = 1, operator: np.ndarray | None = None):
+        """``inv_rep``: the inverses of the representatives' operators (rows scaled by
+        ``sign``), or None with ``operator`` the (row-scaled) operators themselves: with the
+        reflection their even and odd blocks are then inverted, which is cheaper and more
+        accurate than projecting a dense inverse (whose rounding is about cond * eps)."""
+        if (inv_rep is None) == (operator is None):
+            raise ValueError("give the inverses or the operators")
+        if inv_rep is None and sign is None:
+            inv_rep = BlockSystem._invert(operator)
+        r, n, _ = (operator if inv_rep is None else inv_rep).shape
         self.n = n
         self.sign = None if sign is None else np.broadcast_to(np.asarray(sign, dtype=float), (len(rep), n))
         self.parity = sign is not None
-        h = n // 2
+        segments = int(segments)
+        if segments < 1 or n % segments:
+            raise ValueError(f"segments must divide the block size {n}, got {segments}")
+        self.seg = segments
+        ns = n // segments  # nodes per field
+        h = ns // 2
         self.h = h
-        self.odd = n % 2 == 1
+        self.odd = ns % 2 == 1
         if self.parity:
             c = 1.0 / np.sqrt(2.0)
-            Pe = np.zeros((n, h + self.odd))
-            Po = np.zeros((n, h))
+            pe = np.zeros((ns, h + self.odd))
+            po = np.zeros((ns, h))
             for j in range(h):
-                Pe[j, j] = Pe[n - 1 - j, j] = c
-                Po[j, j], Po[n - 1 - j, j] = c, -c
+                pe[j, j] = pe[ns - 1 - j, j] = c
+                po[j, j], po[ns - 1 - j, j] = c, -c
             if self.odd:
-                Pe[h, h] = 1.0
-            G = inv_rep
+                pe[h, h] = 1.0
+            # one copy per field: the even (odd) coordinates of field f are columns
+            # f (h + odd) ... of Pe (f h ... of Po)
+            Pe, Po = np.kron(np.eye(segments), pe), np.kron(np.eye(segments), po)
+            G = operator if inv_rep is None else inv_rep
             Ge = Pe.T @ G @ Pe
             Go = Po.T @ G @ Po
             off = np.abs(Pe.T @ G @ Po).max() + np.abs(Po.T @ G @ Pe).max()
             # the off-parity blocks are zero in exact arithmetic; what is left is the rounding
-            # of the inverse (about cond * eps), which a structural error would far exceed
+            # of the operator (about eps) or of the inverse (about cond * eps), which a
+            # structural error would far exceed
             if off > tol * np.abs(G).max():
                 raise ValueError(f"operators do not commute with the reflection (off-parity part {off:.2e})")
+            if inv_rep is None:
+                Ge, Go = BlockSystem._invert(Ge), BlockSystem._invert(Go)
             # the blocks act on the plain sums and differences of mirrored nodes and give
             # the halves of the result: the 1/sqrt(2) of both projections is folded in
             se = np.full(h + self.odd, c)
             if self.odd:
                 se[h] = 1.0
+            se = np.tile(se, segments)
             Ge = se[:, None] * Ge * se[None, :]
             Go = 0.5 * Go
             self.blocks = [split_complex(Ge), split_complex(Go)]
@@ -155,7 +179,8 @@ class SymmetricSolver:
         of every group) of ``x`` into ``out``: each mode's products are the same whatever the
         split."""
         B, m, n = x.shape
-        h, odd = self.h, self.odd
+        h, odd, sg = self.h, self.odd, self.seg
+        ns = n // sg
         for blocks_all, cols_all in self.groups:
             ranges = split_range(cols_all.shape[0], shares)
             if share >= len(ranges):
@@ -179,20 +204,24 @@ class SymmetricSolver:
                 dst.real[...] = yr.reshape(rs, size, B, n)
                 dst.imag[...] = yi.reshape(rs, size, B, n)
             else:
-                # sums and differences of node j and its mirror n - 1 - j
+                # sums and differences of node j and its mirror ns - 1 - j, field by field
+                fs = (sg,) if sg > 1 else ()
+                if sg > 1:  # (rs, size, B, sg, ns) views
+                    src, dst = (a.reshape(B, rs, size, sg, ns).transpose(1, 2, 0, 3, 4) for a in (xs, ys))
                 lo, hi = src[..., :h], src[..., ::-1][..., :h]
-                Ze = np.empty((rs, 2, size, B, h + odd))
-                Zo = np.empty((rs, 2, size, B, h))
+                Ze = np.empty((rs, 2, size, B) + fs + (h + odd,))
+                Zo = np.empty((rs, 2, size, B) + fs + (h,))
                 for part, (a, b) in enumerate(((lo.real, hi.real), (lo.imag, hi.imag))):
                     np.add(a, b, out=Ze[:, part, ..., :h])
                     np.subtract(a, b, out=Zo[:, part])
                 if odd:
                     Ze[:, 0, ..., h] = src[..., h].real
                     Ze[:, 1, ..., h] = src[..., h].imag
-                ye = self._apply(blocks[0], Ze.reshape(rs, 2, c, h + odd))
-                yo = self._apply(blocks[1], Zo.reshape(rs, 2, c, h))
+                ye = self._apply(blocks[0], Ze.reshape(rs, 2, c, sg * (h + odd)))
+                yo = self._apply(blocks[1], Zo.reshape(rs, 2, c, sg * h))
                 for part, d in enumerate((dst.real, dst.imag)):
-                    e, o = ye[part].reshape(rs, size, B, h + odd), yo[part].reshape(rs, size, B, h)
+                    e = ye[part].reshape((rs, size, B) + fs + (h + odd,))
+                    o = yo[part].reshape((rs, size, B) + fs + (h,))
                     np.add(e[..., :h], o, out=d[..., :h])
                     np.subtract(e[..., :h], o, out=d[..., ::-1][..., :h])
                     if odd:
@@ -228,6 +257,9 @@ class BlockSystem:
     """Optional ``(n,)`` or ``(m, n)`` +-1: with the rows scaled by it, each mode's operator commutes with
     the reversal of the node order; the solver then works on even and odd parts
     (:class:`SymmetricSolver`).  Checked when the solver is built."""
+    reflect_segments: int = 1
+    """With ``reflect_sign``: the unknown vector is this many fields of equal length and the
+    reflection reverses the node order within each (``[w | theta]``: 2)."""
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
@@ -276,7 +308,7 @@ class BlockSystem:
                 if self.reflect_sign is not None:
                     sign = np.broadcast_to(np.asarray(self.reflect_sign, dtype=float), (m, A.shape[-1]))
                     A = A * sign[reps][..., None]
-                out = SymmetricSolver(self._invert(A), rep, self.reflect_sign)
+                out = SymmetricSolver(None, rep, self.reflect_sign, segments=self.reflect_segments, operator=A)
             self._cache[key] = out
         return out
 

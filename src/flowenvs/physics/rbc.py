@@ -140,7 +140,6 @@ class RBCPlant(SpectralPlant):
         if p.ndim == 3:
             self._ky_mirror = (-np.arange(p.ny)) % p.ny  # index of -ky
         self.sys_wt, self.layout = walled_system(p.Ra, p.Pr, k2, c, p.wall_lower, p.wall_upper)
-        self.sys_wt.mass_fn = self._mass_wt
         self._nstate = self.layout.size  # 2 nz, plus the nodes of dynamic walls
         self._dynamic = self._nstate > 2 * n
         # quasi-steady finite walls: the outer-surface value u enters the interface row as
@@ -156,6 +155,7 @@ class RBCPlant(SpectralPlant):
             self.sys_eta = eta_system(p.Pr, k2, c)
             self.sys_eta.mass_fn = np.copy  # M = I
             systems.append(self.sys_eta)
+        self._set_structure(self.sys_wt)
         self._D12 = np.concatenate([c.D, c.D2])  # [Dw; D2w] in the z-first layout of the 2D term
         self._cu = self._ikx * self._inv_k2  # u = (i kx / k^2) Dw in 2D
         self._D2Tc = self._D2T.astype(complex)  # numpy would convert a real one per product
@@ -165,6 +165,36 @@ class RBCPlant(SpectralPlant):
         self._bc = np.zeros((self.batch, self.n_modes, self._nstate), dtype=complex)
         self._buf = {}
         self.reset()
+
+    def _set_structure(self, sys_wt):
+        """Declare what the implicit solves may exploit (exact symmetries, see
+        :class:`~flowenvs.core.imex.SymmetricSolver`) and the structured mass products.
+
+        With isothermal walls the conduction state is symmetric about mid-depth: with the
+        ``dw/dz`` row of the upper wall negated (the mean mode has none), each (w, theta)
+        operator commutes with ``z -> 1 - z`` applied to w and theta alike, and its solve splits
+        into even and odd halves (a quarter of the flops, half the memory).  The split pays
+        where the dense inverses' memory traffic dominates, from about 96 unknowns per mode
+        (``nz >= 48``; 512 x 97: half the time of the dense solve at batch 1, 0.74 at batch 8);
+        below that the sums and differences cost more than they save (64 x 33: 1.35 times the
+        dense solve), and the dense stack (:class:`~flowenvs.core.blocks.GroupedBlocks`, which
+        also keeps one copy of the blocks that ``+ky`` and ``-ky`` share in 3D) is kept.  Finite
+        walls (a Robin row or the nodes of a dynamic wall) break the symmetry."""
+        sys_wt.mass_fn = self._mass_wt
+        p, n = self.params, self.nz
+        if p.wall_lower is None and p.wall_upper is None and 2 * n >= self.REFLECT_MIN_ROWS:
+            if self.is_3d:  # the operators depend on (kx, ky) through k^2 only
+                ny, nkx = self.mode_shape
+                jy = np.arange(ny)
+                jrep = np.where(jy <= ny // 2, jy, ny - jy)
+                sys_wt.shared_modes = (jrep[:, None] * nkx + np.arange(nkx)[None, :]).reshape(-1)
+            sign = np.ones((self.n_modes, 2 * n))
+            sign[self._k2[:, 0] > 0, self.cheb.upper - 1] = -1.0
+            sys_wt.reflect_sign, sys_wt.reflect_segments = sign, 2
+
+    REFLECT_MIN_ROWS = 96
+    """Unknowns per mode from which the (w, theta) solve uses the even/odd split (see
+    :meth:`_set_structure`)."""
 
     def __getstate__(self):
         """Pickled (and deep-copied) without the work arrays: they hold views into each other,
@@ -257,8 +287,8 @@ class RBCPlant(SpectralPlant):
         self.params = new
         k2 = self.fourier.K2.reshape(-1)
         self.sys_wt, self.layout = walled_system(new.Ra, new.Pr, k2, self.cheb, new.wall_lower, new.wall_upper)
-        self.sys_wt.mass_fn = self._mass_wt
         systems = [self.sys_wt] + ([self.sys_eta] if new.ndim == 3 else [])
+        self._set_structure(self.sys_wt)
         self.stepper = BlockStepper(systems, self._explicit, new.dt, new.scheme, explicit_mass=True)
         self.X = X
 
