@@ -311,8 +311,9 @@ class RBCSuppressConfig(TaskConfig):
     # ---------------------------------------------------------------- presets
     def _resolve_preset(self) -> None:
         """Fill ``nx``, ``nz`` (``ny``), ``dt``, ``control_interval``, ``episode_time`` left
-        ``None`` from :func:`~flowenvs.physics.rbc.preset_for` at the config's Ra and Pr (the
-        linear plant: the first row, today's defaults, whatever Ra).  Records whether the user
+        ``None`` from :func:`~flowenvs.physics.rbc.preset_for` at the config's Ra and Pr (with
+        ``randomize['Pr']``, the step of the interval's largest Pr; the linear plant: the first
+        row, today's defaults, whatever Ra).  Records whether the user
         set the grid (``_user_grid``: the resolution check then warns)."""
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
         grid_keys = ("nx", "nz") + (("ny",) if self.ndim == 3 else ())
@@ -334,7 +335,12 @@ class RBCSuppressConfig(TaskConfig):
         else:
             check_rayleigh(Ra, self.ndim)
             Ly = 2 * math.pi / ay if ay and ay > 0 else None
-            pre = preset_for(Ra, self.ndim, Pr, 2 * math.pi / ax, Ly)
+            try:  # an interval of Pr: the step of its largest Pr (the fastest free fall)
+                rnd = dict(_check_randomize(self.randomize))
+            except ValueError:
+                rnd = {}  # reported with the other checks
+            Pr_step = max(Pr, rnd["Pr"][1]) if "Pr" in rnd else Pr
+            pre = preset_for(Ra, self.ndim, Pr_step, 2 * math.pi / ax, Ly)
         for k in need:
             if k == "episode_time":
                 dt = self.dt if self.dt is not None else pre["dt"]

@@ -201,6 +201,7 @@ DOC_COMMON = """
       drawn uniformly per episode from the seed (``lo == hi``: a fixed off-design plant).
       An interval of Ra or Pr rebuilds the plant at each reset (single envs only; the
       start is then the rolls of the realised Ra and Pr, converged for each new value).
+      The preset step (``dt`` left ``None``) is that of the largest Pr of the interval.
     - ``plant_kwargs`` ({{}}): extra :class:`~flowenvs.physics.rbc.RBCParams` fields passed
       to the plant and to ``params``: the finite walls ``wall_lower`` / ``wall_upper``,
       ``(thickness, k_wall / k_fluid)`` (quasi-steady) or ``(thickness, k_wall / k_fluid,
