@@ -23,7 +23,7 @@ largest CFL and the CFL of the step before, the time-mean Nu of the start and th
 Usage::
 
     python scripts/rbc_presets_check.py [--rows 0,1,2,3] [--dim 2] [--steps 300] [--ra RA]
-        [--kinds zero,random,square] [--nx N --nz N --dt DT --ci N] [--log results/rbc_presets_check.md]
+        [--kinds zero,random,square] [--nx N --nz N --dt DT --ci N] [--pr PR] [--log results/rbc_presets_check.md]
 
 The default kinds are ``zero,random,square`` in 2D and all five in 3D.
 """
@@ -65,7 +65,7 @@ def run_row(env_id, Ra, steps, kw, kinds, out):
     task = env.unwrapped._task
     cfg = env.unwrapped.config
     d = task.developed
-    head = (f"Ra={Ra:g} grid={cfg.grid_text()} dt={cfg.dt:g} ci={cfg.control_interval} "
+    head = (f"Ra={Ra:g} Pr={cfg.Pr:g} grid={cfg.grid_text()} dt={cfg.dt:g} ci={cfg.control_interval} "
             f"start={cfg.initial_state} Nu0={env.unwrapped.initial_nusselt:.3f}")
     if d is not None:
         head += f" (+-{d.nusselt_std:.3f} over the last third of {d.t_spin:.3g}) tails={d.tails}"
@@ -126,11 +126,12 @@ def main(argv=None):
     ap.add_argument("--nz", type=int, default=None)
     ap.add_argument("--dt", type=float, default=None)
     ap.add_argument("--ci", type=int, default=None, help="control interval (solver steps per env step)")
+    ap.add_argument("--pr", type=float, default=None, help="Prandtl number (default: the env's, 7)")
     ap.add_argument("--log", default=None)
     a = ap.parse_args(argv)
     table = PRESETS_2D if a.dim == 2 else PRESETS_3D
     env_id = "RBCSuppress-v0" if a.dim == 2 else "RBCSuppress3D-v0"
-    kw = {k: v for k, v in (("nx", a.nx), ("nz", a.nz), ("dt", a.dt), ("control_interval", a.ci))
+    kw = {k: v for k, v in (("nx", a.nx), ("nz", a.nz), ("dt", a.dt), ("control_interval", a.ci), ("Pr", a.pr))
           if v is not None}
     kinds = tuple(a.kinds.split(",")) if a.kinds else (("zero", "random", "square") if a.dim == 2 else KINDS)
     bad = [k for k in kinds if k not in KINDS]

@@ -84,13 +84,10 @@ def test_presets_3d_and_rules():
     c = RBCSuppressConfig(Ra=5e4, dt=1e-5)
     assert (c.nx, c.nz, c.dt, c.control_interval) == (192, 33, 1e-5, 30)
     assert math.isclose(c.episode_time, 300 * 30 * 1e-5)
-    # the step follows the free-fall velocity sqrt(Ra Pr): Pr > 7 a smaller step, Pr < 7 a
-    # longer one (round(50 sqrt(0.71 / 7)) = 16 steps per env step), the same control time
-    hi, base, lo = preset_for(1e5, 2, 28.0), preset_for(1e5, 2, 7.0), preset_for(1e5, 2, 0.71)
+    # Pr > 7: smaller step, same control time; Pr < 7: the table's step
+    hi, base = preset_for(1e5, 2, 28.0), preset_for(1e5, 2, 7.0)
     assert math.isclose(hi["dt"], base["dt"] / 2) and hi["control_interval"] == 2 * base["control_interval"]
-    assert lo["control_interval"] == 16 and math.isclose(lo["dt"] * 16, base["dt"] * base["control_interval"])
-    assert preset_for(1e4, 2, 0.71)["control_interval"] == 2 and preset_for(1e4, 2, 0.71)["dt"] == 1e-3
-    assert preset_for(1e4, 2, 7.0)["dt"] == 4e-4  # the defaults of the shipped models
+    assert preset_for(1e5, 2, 0.71)["dt"] == base["dt"]
     # a box twice as long gets twice the points (the first row keeps its grid)
     assert preset_for(1e5, 2, 7.0, Lx=4 * math.pi)["nx"] == 512
     assert preset_for(1e4, 2, 7.0, Lx=4 * math.pi)["nx"] == 64
@@ -98,11 +95,12 @@ def test_presets_3d_and_rules():
 
 def test_preset_step_of_a_prandtl_interval_is_that_of_its_largest_pr():
     """An env drawing Pr per episode keeps one step: that of the interval's largest Pr, so
-    that no episode runs at a larger CFL number than its preset allows."""
-    assert RBCSuppressConfig(Pr=0.71).dt == 1e-3
+    that no episode runs with a longer step than its own preset (Pr > 7 shrinks it by
+    sqrt(7 / Pr); Pr <= 7 keeps the table's)."""
+    assert RBCSuppressConfig(Pr=28.0).dt == 2e-4
+    assert RBCSuppressConfig(randomize={"Pr": (5.0, 28.0)}).dt == 2e-4
+    assert RBCSuppressConfig(Pr=28.0, randomize={"Pr": (28.0, 28.0)}).dt == 2e-4
     assert RBCSuppressConfig(Pr=0.71, randomize={"Pr": (0.5, 7.0)}).dt == 4e-4
-    assert math.isclose(RBCSuppressConfig(randomize={"Pr": (5.0, 28.0)}).dt, 2e-4)
-    assert RBCSuppressConfig(Pr=0.71, randomize={"Pr": (0.5, 0.71)}).dt == 1e-3
 
 
 def test_presets_pass_their_resolution_check():

@@ -93,12 +93,10 @@ def preset_for(Ra: float, ndim: int = 2, Pr: float = 7.0, Lx: float = 2 * math.p
     Returns a dict with ``nx``, ``nz`` (and ``ny`` in 3D), ``dt``, ``control_interval``,
     ``episode_time`` and the ``row`` (:class:`Preset`).  Rules on top of the table: boxes
     longer than 2 pi get proportionally more Fourier points (rounded up to even; the first
-    row keeps its grid whatever the box, as before); the step follows the free-fall velocity
-    ``sqrt(Ra Pr)`` (diffusive units), so that the CFL number stays about that of the table's
-    Pr = 7: ``Pr > 7`` shrinks ``dt`` by ``sqrt(7 / Pr)`` with the control interval scaled to
-    keep about the same control time; ``Pr < 7`` takes ``round(control_interval * sqrt(Pr /
-    7))`` solver steps (at least 1) per env step of exactly the table's control time (Pr 0.71:
-    about 3.1 times the table's step).  Raises ``ValueError`` above :data:`RA_MAX`.
+    row keeps its grid whatever the box, as before); ``Pr > 7`` shrinks ``dt`` by
+    ``sqrt(7 / Pr)`` (the free-fall velocity ``sqrt(Ra Pr)`` grows) with the control
+    interval scaled to keep the same control time; ``Pr <= 7`` keeps the table's step.
+    Raises ``ValueError`` above :data:`RA_MAX`.
     """
     check_rayleigh(Ra, ndim)
     table = PRESETS_2D if ndim == 2 else PRESETS_3D
@@ -110,14 +108,9 @@ def preset_for(Ra: float, ndim: int = 2, Pr: float = 7.0, Lx: float = 2 * math.p
             return row.nx
         return int(2 * math.ceil(row.nx * L / (2 * math.pi) / 2))
 
-    s = math.sqrt(7.0 / float(Pr))
-    if s < 1.0:  # Pr > 7
-        dt, ci = row.dt * s, max(1, int(round(row.control_interval / s)))
-    elif s > 1.0:  # Pr < 7: the same control time in fewer, longer steps
-        ci = max(1, int(round(row.control_interval / s)))
-        dt = row.control_dt / ci
-    else:
-        dt, ci = row.dt, row.control_interval
+    s = min(1.0, math.sqrt(7.0 / float(Pr)))
+    dt = row.dt * s if s < 1.0 else row.dt
+    ci = row.control_interval if s == 1.0 else max(1, int(round(row.control_interval / s)))
     out = dict(nx=points(Lx), nz=row.nz, dt=dt, control_interval=ci, row=row)
     if ndim == 3:
         out["ny"] = points(Ly if Ly is not None else Lx)
