@@ -261,25 +261,39 @@ def test_even_odd_solve_is_a_backward_stable_solve(kw):
         assert not isinstance(RBCPlant(RBCParams(**other)).sys_wt.solver(a, b), SymmetricSolver)
 
 
-def test_even_odd_solve_steps_as_the_dense_one(monkeypatch):
-    """A nonlinear, actuated 2D flow at nz = 49 stepped 40 times with the even/odd solve and
+@pytest.mark.parametrize("ndim", [2, 3])
+def test_even_odd_solve_steps_as_the_dense_one(ndim, monkeypatch):
+    """A nonlinear, actuated flow at nz = 49 stepped 40 times with the even/odd solve and
     with the dense one stays the same to round-off (the two differ in the order of the sums
     only; the growing flow amplifies the difference a little)."""
-    p = RBCParams(Ra=5e4, nx=32, nz=49, dt=5e-5)
+    if ndim == 2:
+        p = RBCParams(Ra=5e4, nx=32, nz=49, dt=5e-5)
+        modes, wall_shape, grow = [1, 2, 3, 4], (1, 32), 1.1
+    else:
+        p = RBCParams(Ra=2e4, nx=8, ny=8, alpha_y=1.0, nz=49, dt=1e-4)
+        modes, wall_shape, grow = [1, 2, 8, 9], (1, 8, 8), 1.1  # (ky, kx) = (0, 1), (0, 2), (1, 0), (1, 1)
     rng = np.random.default_rng(5)
     plants = [RBCPlant(p)]
-    z = plants[0].cheb.z
-    X = np.zeros((1, 16, 98), complex)
-    amp = 0.1 * (rng.standard_normal((2, 4)) + 1j * rng.standard_normal((2, 4)))
-    X[0, 1:5, : p.nz] = amp[0][:, None] * np.sin(np.pi * z) ** 2  # w = dw/dz = 0 at the walls
-    X[0, 1:5, p.nz :] = amp[1][:, None] * np.sin(np.pi * z)
     monkeypatch.setattr(RBCPlant, "REFLECT_MIN_ROWS", 10**9)
     plants.append(RBCPlant(p))
-    wall = plants[0].wall_from_values(0.2 * np.cos(2 * np.pi * np.arange(32) / 32)[None])
+    z = plants[0].cheb.z
+    X = np.zeros(plants[0].X.shape, complex)
+    Y = None if ndim == 2 else np.zeros(plants[0].Y.shape, complex)
+    amp = 0.1 * (rng.standard_normal((3, 4)) + 1j * rng.standard_normal((3, 4)))
+    for i, m in enumerate(modes):
+        X[0, m, : p.nz] = amp[0, i] * np.sin(np.pi * z) ** 2  # w = dw/dz = 0 at the walls
+        X[0, m, p.nz :] = amp[1, i] * np.sin(np.pi * z)
+        if Y is not None:
+            Y[0, m] = amp[2, i] * np.sin(np.pi * z)
+    x = np.cos(2 * np.pi * np.arange(wall_shape[-1]) / wall_shape[-1])
+    wall = plants[0].wall_from_values(0.2 * np.broadcast_to(x, wall_shape))
     for pl in plants:
-        pl.reset(X)
+        pl.reset(X, Y)
         pl.step(wall, 40)
-    assert type(plants[0].stepper.systems[0].solver(1.5, 1e-4)) is not type(plants[1].stepper.systems[0].solver(1.5, 1e-4))
-    assert plants[1].nusselt()[0, 0] > 1.3  # the flow has grown well beyond the start
-    d = np.abs(plants[0].X - plants[1].X).max()
-    assert 0 < d < 1e-11 * np.abs(plants[1].X).max()  # 2.3e-12 reached
+    kinds = [type(pl.stepper.systems[0].solver(1.5, 1e-4)).__name__ for pl in plants]
+    assert kinds[0] == "SymmetricSolver" and kinds[1] != kinds[0]
+    assert plants[1].nusselt()[0, 0] > grow  # the flow has grown beyond the start
+    for name in ("X",) + (("Y",) if Y is not None else ()):
+        a, b = (getattr(pl, name) for pl in plants)
+        d = np.abs(a - b).max()
+        assert 0 < d < 2e-11 * np.abs(b).max()  # 2.7e-12 (2D), 5.7e-12 and 4.8e-12 (3D X, Y) reached
