@@ -1,0 +1,119 @@
+"""Horizontal grid study of a 3D convection preset from one state (issue 10, section 1).
+
+The env's developed start of ``RBCSuppress3D-v0`` at ``--ra`` (cached; built on first use)
+is carried to finer horizontal grids as the same Fourier series (padded with zeros; the
+Chebyshev grid and ``dt`` are kept: the preset's Chebyshev tails are small), then every grid
+runs ``--t-end`` free-fall times without control from that state.  Before chaos separates
+two runs from one state, their difference is the grid's: the script prints, per finer grid,
+the largest ``|dNu|`` (wall-mean Nu) up to 1, 2, 5 ... free-fall times, the means over the
+window, the spectral tails at the end and the CPU time per step.
+
+Usage::
+
+    python scripts/rbc_grid_3d.py [--ra 1e5] [--factors 1.5,2] [--t-end 5] [--sample 0.05]
+        [--out /work/runs/issue10/grid3d]
+
+Writes ``<out>/grid3d_ra<Ra>.json`` (the Nu records) and prints a markdown table.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+
+def pad_modes(a: np.ndarray, shape_from: tuple, shape_to: tuple) -> np.ndarray:
+    """Flat-mode array ``a`` ``(modes, k)`` of a ``(ny, nx // 2)`` mode grid on a larger one:
+    the same Fourier coefficients (forward normalisation), new modes zero; the Nyquist row
+    ``ky = -ny/2`` of the coarse grid is dropped (the transforms ignore it)."""
+    (ny0, nk0), (ny1, nk1) = shape_from, shape_to
+    if ny1 < ny0 or nk1 < nk0:
+        raise ValueError("pad_modes refines only")
+    b = a.reshape(ny0, nk0, -1)
+    out = np.zeros((ny1, nk1, b.shape[-1]), dtype=b.dtype)
+    h = ny0 // 2
+    out[:h, :nk0] = b[:h]  # ky = 0 .. ny0/2 - 1
+    out[ny1 - h + 1:, :nk0] = b[h + 1:]  # ky = -(ny0/2 - 1) .. -1
+    return out.reshape(ny1 * nk1, -1)
+
+
+def run(plant, X, Y, t_end, sample, tff):
+    plant.reset(X[None], Y[None])
+    k = max(1, int(round(sample * tff / plant.params.dt)))
+    n = int(math.ceil(t_end * tff / (k * plant.params.dt)))
+    t, nu = [0.0], [float(plant.nusselt()[0].mean())]
+    c0 = time.process_time()
+    for _ in range(n):
+        plant.step(nsteps=k)
+        t.append(float(np.ravel(plant.t)[0]) / tff)
+        nu.append(float(plant.nusselt()[0].mean()))
+    if not plant.is_finite().all():
+        raise RuntimeError(f"the run on {plant.params.nx} x {plant.params.ny} diverged")
+    return np.array(t), np.array(nu), (time.process_time() - c0) / (n * k)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--ra", type=float, default=1e5)
+    ap.add_argument("--factors", default="1.5,2", help="horizontal refinement factors (even grids)")
+    ap.add_argument("--t-end", type=float, default=5.0, help="free-fall times from the start")
+    ap.add_argument("--sample", type=float, default=0.05, help="Nu sampling interval, free-fall times")
+    ap.add_argument("--out", default="/work/runs/issue10/grid3d")
+    a = ap.parse_args(argv)
+
+    import gymnasium as gym
+
+    import flowenvs  # noqa: F401  (registers the envs)
+    from flowenvs.physics.rbc import RBCPlant, free_fall_time, spectral_tails
+
+    env = gym.make("RBCSuppress3D-v0", Ra=a.ra)
+    cfg = env.unwrapped.config
+    d = env.unwrapped._task.developed
+    if d is None:
+        raise SystemExit(f"RBCSuppress3D-v0 at Ra {a.ra:g} starts from the rolls, not a developed state")
+    p0 = d.params
+    env.close()
+    tff = free_fall_time(p0.Ra, p0.Pr)
+    print(f"Ra {p0.Ra:g}, Pr {p0.Pr:g}: the preset {cfg.grid_text()}, dt {p0.dt:g}; developed start Nu "
+          f"{d.nusselt_mean:.3f}, tails {d.tails}", flush=True)
+    base = RBCPlant(p0)
+    records = {}
+    t0, nu0, c0 = run(base, d.X, d.Y, a.t_end, a.sample, tff)
+    records[f"{p0.nx}x{p0.ny}x{p0.nz}"] = dict(t=t0.tolist(), nu=nu0.tolist(), cpu_per_step=c0)
+    rows = [(f"{p0.nx} x {p0.ny} x {p0.nz}", None, nu0, c0, spectral_tails(base))]
+    for f in (float(x) for x in a.factors.split(",")):
+        nx = int(2 * round(p0.nx * f / 2))
+        ny = int(2 * round(p0.ny * f / 2))
+        p = p0.replace(nx=nx, ny=ny)
+        fine = RBCPlant(p)
+        X = pad_modes(d.X, base.mode_shape, fine.mode_shape)
+        Y = pad_modes(d.Y, base.mode_shape, fine.mode_shape)
+        print(f"  {nx} x {ny} x {p.nz} ...", flush=True)
+        t1, nu1, c1 = run(fine, X, Y, a.t_end, a.sample, tff)
+        records[f"{nx}x{ny}x{p.nz}"] = dict(t=t1.tolist(), nu=nu1.tolist(), cpu_per_step=c1)
+        rows.append((f"{nx} x {ny} x {p.nz}", np.abs(nu1 - nu0), nu1, c1, spectral_tails(fine)))
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"grid3d_ra{a.ra:.0e}.json").write_text(json.dumps(dict(Ra=p0.Ra, Pr=p0.Pr, dt=p0.dt, t_ff=tff,
+                                                                   records=records)))
+    marks = [m for m in (1, 2, 5, 10, 20, 50) if m <= a.t_end + 1e-9]
+    print(f"\n| grid | Nu mean, t_ff 0-{a.t_end:g} | " + " | ".join(f"max abs(dNu) up to {m} t_ff" for m in marks)
+          + " | tails at the end (x / y / z) | CPU ms per step |")
+    print("|---|---|" + "---|" * len(marks) + "---|---|")
+    for name, dnu, nu, cpu, tails in rows:
+        cells = ["(the preset)"] * len(marks) if dnu is None else [f"{dnu[t0 <= m + 1e-9].max():.1e}" for m in marks]
+        tl = f"{tails['fourier']:.1e} / {tails['fourier_y']:.1e} / {tails['chebyshev']:.1e}"
+        print(f"| {name} | {np.trapezoid(nu, t0) / t0[-1]:.4f} | " + " | ".join(cells) + f" | {tl} | {1e3 * cpu:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
