@@ -57,3 +57,25 @@ def test_3d_linear_picture(onset):
     li = onset.linear_picture(env, LQGController.from_env(env, model_nz=17), [], nz=17)
     env.close()
     assert li["n_growing"] == 0 and li["sigma_max"] < 0
+
+
+def test_grid_study_carries_the_fourier_series_to_a_finer_grid():
+    """scripts/rbc_grid_3d.py: a 3D state padded to a finer horizontal grid is the same
+    field (both series evaluated on one grid agree to round-off), and a coarser target is refused."""
+    from flowenvs.physics.rbc import RBCParams, RBCPlant
+
+    g = load_script("scripts/rbc_grid_3d.py")
+    p0 = RBCParams(nx=8, ny=8, alpha_y=1.0, nz=9)
+    a, b = RBCPlant(p0), RBCPlant(p0.replace(nx=12, ny=12))
+    rng = np.random.default_rng(0)
+    c = rng.standard_normal((8, 4, 3)) + 1j * rng.standard_normal((8, 4, 3))
+    c[4] = 0.0  # the coarse grid's Nyquist row, which its transforms ignore
+    mirror = (-np.arange(8)) % 8
+    c[:, 0] = 0.5 * (c[:, 0] + np.conj(c[mirror, 0]))  # a real field
+    fine = g.pad_modes(c.reshape(32, 3), a.mode_shape, b.mode_shape).reshape(12, 6, 3)
+    va = a.fourier.to_physical(c, padded=False, size=(24, 24))
+    vb = b.fourier.to_physical(fine, padded=False, size=(24, 24))
+    assert np.abs(va).max() > 1.0
+    np.testing.assert_allclose(vb, va, rtol=0, atol=1e-13 * np.abs(va).max())
+    with pytest.raises(ValueError, match="refines"):
+        g.pad_modes(fine.reshape(72, 3), b.mode_shape, a.mode_shape)
