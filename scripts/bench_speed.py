@@ -4,6 +4,7 @@ Usage::
 
     python scripts/bench_speed.py [--repeats 7] [--quick] [--presets] [--only-rbc]
         [--clock wall|process] [--out results/bench]
+    python scripts/bench_speed.py --even-odd [--rounds 9] [--batches 1 8]   # the split solve against the dense one
 
 Prints, for each configuration, microseconds per solver step (per batch and per
 plant) and env steps per second, and the cost of the FFTs a step needs (the
@@ -295,10 +296,63 @@ def channel_main(argv=None):
     print("\n".join(lines))
 
 
+def even_odd_main(argv=None):
+    """``--even-odd``: the convection step with the even/odd split of the (w, theta) solve
+    against the same plant with the dense solve (``RBCPlant.REFLECT_MIN_ROWS`` raised), the two
+    stepping in turn in one process; prints the medians and the median of the paired ratios
+    (split / dense) per grid and batch, for the grids that use the split (nz >= 48)."""
+    from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D, RBCParams, RBCPlant
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--even-odd", action="store_true")
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--batches", type=int, nargs="+", default=[1, 8])
+    ap.add_argument("--clock", choices=("wall", "process"), default="process")
+    args = ap.parse_args(argv)
+    clock = time.process_time if args.clock == "process" else time.perf_counter
+    grids = [("2D", dict(nx=128, nz=65))] + [("2D", dict(nx=r.nx, nz=r.nz, dt=r.dt)) for r in PRESETS_2D]
+    grids += [("3D", dict(nx=r.nx, ny=r.nx, alpha_y=1.0, nz=r.nz, dt=r.dt)) for r in PRESETS_3D]
+    print("| grid | N | split µs / plant-step | dense µs / plant-step | split / dense (paired median) |")
+    print("|---|---|---|---|---|")
+    for dim, cfg in grids:
+        if 2 * cfg["nz"] < RBCPlant.REFLECT_MIN_ROWS:
+            continue
+        p = RBCParams(**cfg)
+        for B in args.batches:
+            if dim == "3D" and B > 1:
+                continue
+            split = RBCPlant(p, batch=B)
+            keep = RBCPlant.REFLECT_MIN_ROWS
+            RBCPlant.REFLECT_MIN_ROWS = 10**9
+            try:
+                dense = RBCPlant(p, batch=B)
+            finally:
+                RBCPlant.REFLECT_MIN_ROWS = keep
+            rng = np.random.default_rng(0)
+            X = 1e-3 * rng.standard_normal(split.X.shape) + 0j
+            Y = None if split.Y is None else 1e-3 * rng.standard_normal(split.Y.shape) + 0j
+            for pl in (split, dense):
+                pl.reset(X, Y)
+                pl.step(nsteps=2)
+            n = max(2, int(150 * 64 * 33 / (p.nx * p.nz * (p.ny or 1) * B)))
+            ts, td = [], []
+            for _ in range(args.rounds):
+                for pl, acc in ((split, ts), (dense, td)):
+                    t = clock()
+                    pl.step(nsteps=n)
+                    acc.append((clock() - t) / n / B)
+            ts, td = np.array(ts), np.array(td)
+            grid = f"{p.nx} x {p.nz}" if dim == "2D" else f"{p.nx} x {p.ny} x {p.nz}"
+            print(f"| {grid} | {B} | {np.median(ts) * 1e6:.0f} | {np.median(td) * 1e6:.0f} | "
+                  f"{np.median(ts / td):.2f} |", flush=True)
+
+
 if __name__ == "__main__":
     import sys
 
     if "--channel" in sys.argv:
         channel_main()
+    elif "--even-odd" in sys.argv:
+        even_odd_main()
     else:
         main()

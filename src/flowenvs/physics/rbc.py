@@ -175,9 +175,10 @@ class RBCPlant(SpectralPlant):
         operator commutes with ``z -> 1 - z`` applied to w and theta alike, and its solve splits
         into even and odd halves (a quarter of the flops, half the memory).  The split pays
         where the dense inverses' memory traffic dominates, from about 96 unknowns per mode
-        (``nz >= 48``; 512 x 97: half the time of the dense solve at batch 1, 0.74 at batch 8);
-        below that the sums and differences cost more than they save (64 x 33: 1.35 times the
-        dense solve), and the dense stack (:class:`~flowenvs.core.blocks.GroupedBlocks`, which
+        (``nz >= 48``; 512 x 97: half the time of the dense solve at batch 1, 0.74 at batch 8; the
+        whole step 0.64-0.74 of the dense one's at batch 1, about the same at batch 8:
+        ``scripts/bench_speed.py --even-odd``); below that the sums and differences cost more
+        than they save (64 x 33: 1.35 times the dense solve), and the dense stack (:class:`~flowenvs.core.blocks.GroupedBlocks`, which
         also keeps one copy of the blocks that ``+ky`` and ``-ky`` share in 3D) is kept.  Finite
         walls (a Robin row or the nodes of a dynamic wall) break the symmetry."""
         sys_wt.mass_fn = self._mass_wt
