@@ -31,19 +31,13 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def pad_modes(a: np.ndarray, shape_from: tuple, shape_to: tuple) -> np.ndarray:
-    """Flat-mode array ``a`` ``(modes, k)`` of a ``(ny, nx // 2)`` mode grid on a larger one:
-    the same Fourier coefficients (forward normalisation), new modes zero; the Nyquist row
-    ``ky = -ny/2`` of the coarse grid is dropped (the transforms ignore it)."""
-    (ny0, nk0), (ny1, nk1) = shape_from, shape_to
-    if ny1 < ny0 or nk1 < nk0:
+def pad_modes(a: np.ndarray, plant_from, plant_to) -> np.ndarray:
+    """Flat-mode array ``a`` ``(modes, k)`` of ``plant_from`` as the same Fourier series on the
+    (finer) mode grid of ``plant_to`` (:meth:`~flowenvs.core.fourier.FourierGrid.resized`)."""
+    if any(t < f for f, t in zip(plant_from.mode_shape, plant_to.mode_shape)):
         raise ValueError("pad_modes refines only")
-    b = a.reshape(ny0, nk0, -1)
-    out = np.zeros((ny1, nk1, b.shape[-1]), dtype=b.dtype)
-    h = ny0 // 2
-    out[:h, :nk0] = b[:h]  # ky = 0 .. ny0/2 - 1
-    out[ny1 - h + 1:, :nk0] = b[h + 1:]  # ky = -(ny0/2 - 1) .. -1
-    return out.reshape(ny1 * nk1, -1)
+    spec = a.reshape(plant_from.mode_shape + a.shape[-1:])
+    return plant_from.fourier.resized(spec, plant_to.fourier).reshape(plant_to.n_modes, -1)
 
 
 def run(plant, X, Y, t_end, sample, tff):
@@ -95,8 +89,8 @@ def main(argv=None):
         ny = int(2 * round(p0.ny * f / 2))
         p = p0.replace(nx=nx, ny=ny)
         fine = RBCPlant(p)
-        X = pad_modes(d.X, base.mode_shape, fine.mode_shape)
-        Y = pad_modes(d.Y, base.mode_shape, fine.mode_shape)
+        X = pad_modes(d.X, base, fine)
+        Y = pad_modes(d.Y, base, fine)
         print(f"  {nx} x {ny} x {p.nz} ...", flush=True)
         t1, nu1, c1 = run(fine, X, Y, a.t_end, a.sample, tff)
         records[f"{nx}x{ny}x{p.nz}"] = dict(t=t1.tolist(), nu=nu1.tolist(), cpu_per_step=c1)

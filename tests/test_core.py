@@ -392,6 +392,33 @@ def test_fourier_parseval():
     np.testing.assert_allclose(g.mean_square(a), [7.5], rtol=1e-14)
 
 
+@pytest.mark.parametrize("n_from, n_to", [((12,), (20,)), ((8, 12), (12, 16)), ((12, 16), (8, 12))])
+def test_fourier_resized_keeps_the_series(n_from, n_to):
+    """A spectrum carried to another grid of the same box is the same band-limited field:
+    padded, both evaluate to the same values on one grid; truncated, the modes both grids hold
+    are kept and the rest dropped."""
+    L = (2.0, 5.0)[: len(n_from)]
+    g, h = FourierGrid(n_from, L), FourierGrid(n_to, L)
+    rng = np.random.default_rng(RNG_SEED)
+    f = rng.standard_normal(tuple(n_from) + (3,))
+    a = g.to_spectral(f, padded=False)  # a real field's spectrum (its Nyquist content dropped)
+    b = g.resized(a, h)
+    assert b.shape == h.mode_shape + (3,)
+    size = tuple(2 * max(p, q) for p, q in zip(n_from, n_to))
+    if all(q >= p for p, q in zip(n_from, n_to)):
+        np.testing.assert_allclose(h.to_physical(b, padded=False, size=size),
+                                   g.to_physical(a, padded=False, size=size), rtol=0, atol=1e-13)
+    back = h.resized(b, g)
+    kept = np.abs(back) > 0
+    nk = min(n_from[-1], n_to[-1]) // 2
+    rows = min(n_from[0], n_to[0]) - 1 if len(n_from) == 2 else 1  # less the Nyquist row
+    assert kept.sum() == nk * rows * 3
+    np.testing.assert_array_equal(back[kept], a[kept])
+    if len(n_from) == 2:
+        with pytest.raises(ValueError, match="direction"):
+            g.resized(a, FourierGrid((16,), (2.0,)))
+
+
 def test_fourier_from_values_resampling():
     # 1D: 8 actuator samples of a band-limited signal (|k| <= 3) on a 16-point grid
     g = FourierGrid((16,), (4.0,))

@@ -72,10 +72,10 @@ def test_grid_study_carries_the_fourier_series_to_a_finer_grid():
     c[4] = 0.0  # the coarse grid's Nyquist row, which its transforms ignore
     mirror = (-np.arange(8)) % 8
     c[:, 0] = 0.5 * (c[:, 0] + np.conj(c[mirror, 0]))  # a real field
-    fine = g.pad_modes(c.reshape(32, 3), a.mode_shape, b.mode_shape).reshape(12, 6, 3)
+    fine = g.pad_modes(c.reshape(32, 3), a, b).reshape(12, 6, 3)
     va = a.fourier.to_physical(c, padded=False, size=(24, 24))
     vb = b.fourier.to_physical(fine, padded=False, size=(24, 24))
     assert np.abs(va).max() > 1.0
     np.testing.assert_allclose(vb, va, rtol=0, atol=1e-13 * np.abs(va).max())
     with pytest.raises(ValueError, match="refines"):
-        g.pad_modes(fine.reshape(72, 3), b.mode_shape, a.mode_shape)
+        g.pad_modes(fine.reshape(72, 3), b, a)

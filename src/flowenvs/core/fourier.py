@@ -311,6 +311,18 @@ class FourierGrid:
         """Physical values of spectral ``(..., *mode_shape)`` (no z axis) on ``size``."""
         return self.to_physical(a[..., None], padded=False, size=size)[..., 0]
 
+    def resized(self, a: np.ndarray, other: "FourierGrid") -> np.ndarray:
+        """Spectral ``(..., *mode_shape, nz)`` of this grid as the same series on the modes of
+        ``other`` (same directions and box): zero-padded or truncated, FFT order kept; a y row
+        without a partner on the target (its Nyquist row) is left zero."""
+        if other.ndim != self.ndim:
+            raise ValueError(f"resized: a {self.ndim}-direction grid to a {other.ndim}-direction one")
+        b = self._resize_y(a, other.mode_shape[0], axis=-3) if self.ndim == 2 else a
+        out = np.zeros(a.shape[: a.ndim - self.ndim - 1] + other.mode_shape + a.shape[-1:], dtype=a.dtype)
+        k = min(self.nkx, other.nkx)
+        out[..., :k, :] = b[..., :k, :]
+        return out
+
 
 class LevelProducts:
     """Dealiased pointwise products of spectral fields on a 2-direction grid, computed a few
