@@ -214,6 +214,7 @@ class RBCSuppressConfig(TaskConfig):
     def __post_init__(self):
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
         set_("plant_kwargs", _check_plant_kwargs(self.plant_kwargs))
+        set_("randomize", _check_randomize(self.randomize))  # the preset step depends on it
         self._resolve_preset()
         # the plant validates Ra, Pr, alpha, grid, dt, scheme and sensor heights
         try:
@@ -269,7 +270,6 @@ class RBCSuppressConfig(TaskConfig):
         set_("actuator_lag", check_real("actuator_lag", self.actuator_lag, nonneg=True))
         set_("sensor_noise", check_real("sensor_noise", self.sensor_noise, nonneg=True))
         set_("sensor_height_error", _check_height_error(self.sensor_height_error, p.sensor_heights))
-        set_("randomize", _check_randomize(self.randomize))
         rnd = dict(self.randomize)
         if "actuator_lag" in rnd and self.actuator_lag > 0:
             raise ValueError("give actuator_lag or randomize['actuator_lag'], not both")
@@ -335,10 +335,7 @@ class RBCSuppressConfig(TaskConfig):
         else:
             check_rayleigh(Ra, self.ndim)
             Ly = 2 * math.pi / ay if ay and ay > 0 else None
-            try:  # an interval of Pr: the step of its largest Pr (the fastest free fall)
-                rnd = dict(_check_randomize(self.randomize))
-            except ValueError:
-                rnd = {}  # reported with the other checks
+            rnd = dict(self.randomize)  # an interval of Pr: the step of its largest Pr (the fastest free fall)
             Pr_step = max(Pr, rnd["Pr"][1]) if "Pr" in rnd else Pr
             pre = preset_for(Ra, self.ndim, Pr_step, 2 * math.pi / ax, Ly)
         for k in need:
