@@ -55,15 +55,30 @@ def fft_reference(plant, repeats):
     return median_time(lambda: (f.to_physical(a, zfirst=True), f.to_spectral(b, zfirst=True)), 5, repeats)
 
 
-def bench_rbc_plant(cfg, batch, repeats):
-    from flowenvs.physics.rbc import RBCParams, RBCPlant
+def rbc_plant(p, batch, even_odd=True):
+    """A convection plant of ``p`` holding a small seeded random state (``even_odd=False``: with
+    the dense (w, theta) solve whatever the grid)."""
+    from flowenvs.physics.rbc import RBCPlant
 
-    p = RBCParams(**cfg)
-    plant = RBCPlant(p, batch=batch)
+    keep = RBCPlant.REFLECT_MIN_ROWS
+    if not even_odd:
+        RBCPlant.REFLECT_MIN_ROWS = 10**9
+    try:
+        plant = RBCPlant(p, batch=batch)
+    finally:
+        RBCPlant.REFLECT_MIN_ROWS = keep
     rng = np.random.default_rng(0)
     X = 1e-3 * rng.standard_normal(plant.X.shape) + 0j
     Y = None if plant.Y is None else 1e-3 * rng.standard_normal(plant.Y.shape) + 0j
     plant.reset(X, Y)
+    return plant
+
+
+def bench_rbc_plant(cfg, batch, repeats):
+    from flowenvs.physics.rbc import RBCParams
+
+    p = RBCParams(**cfg)
+    plant = rbc_plant(p, batch)
     cost = p.nx * p.nz * (p.ny or 1) / (64 * 33)  # relative to the 64 x 33 plant
     n_inner = max(2, int(200 / (batch * cost)))
     t = median_time(lambda: plant.step(nsteps=1), n_inner, repeats)
@@ -321,18 +336,8 @@ def even_odd_main(argv=None):
         for B in args.batches:
             if dim == "3D" and B > 1:
                 continue
-            split = RBCPlant(p, batch=B)
-            keep = RBCPlant.REFLECT_MIN_ROWS
-            RBCPlant.REFLECT_MIN_ROWS = 10**9
-            try:
-                dense = RBCPlant(p, batch=B)
-            finally:
-                RBCPlant.REFLECT_MIN_ROWS = keep
-            rng = np.random.default_rng(0)
-            X = 1e-3 * rng.standard_normal(split.X.shape) + 0j
-            Y = None if split.Y is None else 1e-3 * rng.standard_normal(split.Y.shape) + 0j
+            split, dense = rbc_plant(p, B), rbc_plant(p, B, even_odd=False)
             for pl in (split, dense):
-                pl.reset(X, Y)
                 pl.step(nsteps=2)
             n = max(2, int(150 * 64 * 33 / (p.nx * p.nz * (p.ny or 1) * B)))
             ts, td = [], []
