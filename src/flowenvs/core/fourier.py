@@ -311,6 +311,18 @@ class FourierGrid:
         """Physical values of spectral ``(..., *mode_shape)`` (no z axis) on ``size``."""
         return self.to_physical(a[..., None], padded=False, size=size)[..., 0]
 
+    def mirror_modes(self) -> np.ndarray | None:
+        """For a 2-direction grid, the flat mode index ``rep[i]`` of the mode that has the
+        same ``kx`` and the opposite first wavenumber (``-ky``), taking the one with
+        ``ky >= 0`` (the Nyquist row is its own): operators that depend on ``ky`` only through
+        ``ky^2`` are the same for ``i`` and ``rep[i]``.  ``None`` for one direction."""
+        if self.ndim == 1:
+            return None
+        ny, nkx = self.mode_shape
+        jy = np.arange(ny)
+        jrep = np.where(jy <= ny // 2, jy, ny - jy)
+        return (jrep[:, None] * nkx + np.arange(nkx)[None, :]).reshape(-1)
+
     def resized(self, a: np.ndarray, other: "FourierGrid") -> np.ndarray:
         """Spectral ``(..., *mode_shape, nz)`` of this grid as the same series on the modes of
         ``other`` (same directions and box): zero-padded or truncated, FFT order kept; a y row

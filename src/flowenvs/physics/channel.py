@@ -177,13 +177,7 @@ class ChannelPlant(ChannelBudget, SpectralPlant):
         dv/dy row of the upper wall negated (the mean mode has no such row) each operator
         commutes with y -> -y.  The mass products are structured: ``lap v`` and ``eta``."""
         n = self.ny
-        if self.params.ndim == 3:
-            nz, nkx = self.mode_shape
-            jz = np.arange(nz)
-            jrep = np.where(jz <= nz // 2, jz, nz - jz)
-            rep = (jrep[:, None] * nkx + np.arange(nkx)[None, :]).reshape(-1)
-        else:
-            rep = None
+        rep = self.fourier.mirror_modes()  # +kz and -kz (None in 2D)
         sign_v = np.ones((self.n_modes, n))
         sign_v[1:, self.cheb.upper - 1] = -1.0
         sys_v.shared_modes = sys_e.shared_modes = rep

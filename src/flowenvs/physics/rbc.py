@@ -184,11 +184,7 @@ class RBCPlant(SpectralPlant):
         sys_wt.mass_fn = self._mass_wt
         p, n = self.params, self.nz
         if p.wall_lower is None and p.wall_upper is None and 2 * n >= self.REFLECT_MIN_ROWS:
-            if self.is_3d:  # the operators depend on (kx, ky) through k^2 only
-                ny, nkx = self.mode_shape
-                jy = np.arange(ny)
-                jrep = np.where(jy <= ny // 2, jy, ny - jy)
-                sys_wt.shared_modes = (jrep[:, None] * nkx + np.arange(nkx)[None, :]).reshape(-1)
+            sys_wt.shared_modes = self.fourier.mirror_modes()  # k^2 only: +ky and -ky (None in 2D)
             sign = np.ones((self.n_modes, 2 * n))
             sign[self._k2[:, 0] > 0, self.cheb.upper - 1] = -1.0
             sys_wt.reflect_sign, sys_wt.reflect_segments = sign, 2
