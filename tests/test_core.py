@@ -419,6 +419,16 @@ def test_fourier_resized_keeps_the_series(n_from, n_to):
             g.resized(a, FourierGrid((16,), (2.0,)))
 
 
+def test_fourier_mirror_modes_pair_ky_with_minus_ky():
+    g = FourierGrid((8, 12), (2.0, 5.0))
+    rep = g.mirror_modes()
+    ky, kx, k2 = (a.reshape(-1) for a in (g.KY, g.KX, g.K2))
+    assert np.array_equal(k2[rep], k2) and np.array_equal(kx[rep], kx)
+    assert np.all(ky[rep] >= 0) and np.all(np.abs(ky[rep]) == np.abs(ky))
+    assert np.unique(rep).size == 5 * 6  # ky = 0 .. 4 (the Nyquist row its own), kx = 0 .. 5
+    assert FourierGrid((16,), (3.0,)).mirror_modes() is None
+
+
 def test_fourier_from_values_resampling():
     # 1D: 8 actuator samples of a band-limited signal (|k| <= 3) on a 16-point grid
     g = FourierGrid((16,), (4.0,))
