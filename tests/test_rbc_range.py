@@ -297,6 +297,16 @@ def test_diverging_spinup_raises_and_leaves_no_entry(cache):
     assert not cache.exists() or not list(cache.iterdir())
 
 
+def test_tails_warning_of_a_preset_grid_says_so(cache):
+    """A developed start on the preset's own grid that fails the tails measure (here a spin-up
+    far too short: the seeded noise is still there) warns too, and says that the grid is the
+    preset's and where its Nu was checked against finer grids."""
+    with pytest.warns(ResolutionWarning, match=r"spectral tails.*This is the preset grid.*'Resolution'"):
+        env = gym.make("RBCSuppress-v0", Ra=5e4, spinup_time=0.002)
+    cfg = env.unwrapped.config
+    assert (cfg.nx, cfg.nz) == (192, 33) and not cfg._user_grid
+
+
 def test_prepare_then_env_uses_the_entry(cache, monkeypatch):
     kw = dict(TINY, spinup_time=0.04, episode_time=10 * 15 * 5e-5, control_interval=15)
     with pytest.warns(ResolutionWarning, match="horizontal resolution"):
@@ -304,8 +314,9 @@ def test_prepare_then_env_uses_the_entry(cache, monkeypatch):
     assert path.exists() and path.parent == cache
     monkeypatch.setattr(rbcdev, "_DEVELOPED", {})
     monkeypatch.setattr(rbcdev, "_spin_up", lambda *a, **k: pytest.fail("spin-up although prepared"))
-    with pytest.warns(ResolutionWarning, match="spectral tails"):  # the grid itself: warned once already
+    with pytest.warns(ResolutionWarning, match="spectral tails") as rec:  # the grid itself: warned once already
         env = gym.make("RBCSuppress-v0", **kw)
+    assert not any("preset grid" in str(w.message) for w in rec)  # the user set this grid
     assert env.unwrapped.config.initial_state == "developed"
     assert env.unwrapped._task.developed.path == path
     assert max(env.unwrapped._task.developed.tails.values()) > 1e-4  # 16 x 17 at 5e4: under-resolved

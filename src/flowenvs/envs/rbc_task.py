@@ -98,7 +98,10 @@ class RBCTask:
                     key,
                     f"the developed start on {cfg.grid_text()} at Ra={Ra:g} is under-resolved by the spectral "
                     f"tails measure: {', '.join(f'{k} {v:.1e}' for k, v in d.tails.items())} (last coefficients "
-                    f"over the peak; need < {TAIL_MAX:g}; docs/convection-presets.md)",
+                    f"over the peak; need < {TAIL_MAX:g}; docs/convection-presets.md)"
+                    + ("" if cfg._user_grid else
+                       ". This is the preset grid: the presets' time-mean Nu is checked against finer grids "
+                       "from the same state in docs/convection-presets.md, 'Resolution'"),
                     stacklevel=2,
                 )
         elif self.rolls is None:
