@@ -1,4 +1,4 @@
-"""Reference 2D Rayleigh-Benard run with Dedalus 3 (issue 10 validation); NOT part of flowenvs.
+"""Reference 2D (or 3D) Rayleigh-Benard run with Dedalus 3 (issue 10 validation); NOT part of flowenvs.
 
 Runs only in a separate environment with dedalus 3.0.5 (FFTW and MPI needed), e.g.
 
@@ -18,7 +18,11 @@ z = 1), Ra on the full depth:
     dt(u) - Pr lap(u) + grad(p) - Pr Ra T e_z = -u.grad(u),   div(u) = 0,
     dt(T) - lap(T) = -u.grad(T),   u = 0 and T = 1, 0 at z = 0, 1,  Lx periodic.
 
-Nu at each wall is the x-mean of -dT/dz there (flowenvs: 1 - d<theta>/dz); the record is
+With ``--ny`` the box is 3D (``--ly``, default ``--lx``; the same equations, RealFourier in
+x and y) and ``--start`` reads the 3D format of ``scripts/rbc_grid_3d.py --export`` (Chebyshev
+coefficients in z of u, v, w, theta at this very x-y grid's points).
+
+Nu at each wall is the horizontal mean of -dT/dz there (flowenvs: 1 - d<theta>/dz); the record is
 the mean of the two walls, plus the volume form 1 + <w T>.  Time in the JSON is in free-fall
 times 1 / sqrt(Ra Pr) from the start.
 
@@ -51,6 +55,8 @@ def main(argv=None):
     ap.add_argument("--pr", type=float, required=True)
     ap.add_argument("--lx", type=float, default=2 * math.pi, help="box length (flowenvs: 2 pi)")
     ap.add_argument("--nx", type=int, default=256)
+    ap.add_argument("--ny", type=int, default=0, help="Fourier points in y (0: the 2D run)")
+    ap.add_argument("--ly", type=float, default=None, help="box width in y (default: --lx)")
     ap.add_argument("--nz", type=int, default=64)
     ap.add_argument("--t-end", type=float, default=300.0, help="free-fall times to run")
     ap.add_argument("--sample", type=float, default=0.1, help="Nu sampling interval, free-fall times")
@@ -78,6 +84,10 @@ def main(argv=None):
     logging.getLogger("dedalus").setLevel(logging.WARNING)
 
     Ra, Pr, Lx, Lz = args.ra, args.pr, args.lx, 1.0
+    three = args.ny > 0
+    Ly = (Lx if args.ly is None else args.ly) if three else None
+    if three and args.export_at is not None:
+        raise SystemExit("--export-at writes 2D states only")
     tff = 1.0 / math.sqrt(Ra * Pr)
     name = f"ra{Ra:.0e}_pr{Pr:g}" + (f"_{args.tag}" if args.tag else "")
     out = Path(args.out)
@@ -86,20 +96,25 @@ def main(argv=None):
     def log(s):
         print(time.strftime("%H:%M:%S"), f"[{name} dedalus]", s, flush=True)
 
-    coords = d3.CartesianCoordinates("x", "z")
+    hnames = ("x", "y") if three else ("x",)  # the periodic directions
+    coords = d3.CartesianCoordinates(*hnames, "z")
     dist = d3.Distributor(coords, dtype=np.float64)
     xbasis = d3.RealFourier(coords["x"], size=args.nx, bounds=(0, Lx), dealias=3 / 2)
+    hbases = (xbasis,) + ((d3.RealFourier(coords["y"], size=args.ny, bounds=(0, Ly), dealias=3 / 2),) if three else ())
     zbasis = d3.ChebyshevT(coords["z"], size=args.nz, bounds=(0, Lz), dealias=3 / 2)
-    p = dist.Field(name="p", bases=(xbasis, zbasis))
-    T = dist.Field(name="T", bases=(xbasis, zbasis))
-    u = dist.VectorField(coords, name="u", bases=(xbasis, zbasis))
+    bases = hbases + (zbasis,)
+    area = Lx * (Ly if three else 1.0)
+    p = dist.Field(name="p", bases=bases)
+    T = dist.Field(name="T", bases=bases)
+    u = dist.VectorField(coords, name="u", bases=bases)
     tau_p = dist.Field(name="tau_p")
-    tau_T1 = dist.Field(name="tau_T1", bases=xbasis)
-    tau_T2 = dist.Field(name="tau_T2", bases=xbasis)
-    tau_u1 = dist.VectorField(coords, name="tau_u1", bases=xbasis)
-    tau_u2 = dist.VectorField(coords, name="tau_u2", bases=xbasis)
-    x, z = dist.local_grids(xbasis, zbasis)
-    ex, ez = coords.unit_vector_fields(dist)
+    tau_T1 = dist.Field(name="tau_T1", bases=hbases)
+    tau_T2 = dist.Field(name="tau_T2", bases=hbases)
+    tau_u1 = dist.VectorField(coords, name="tau_u1", bases=hbases)
+    tau_u2 = dist.VectorField(coords, name="tau_u2", bases=hbases)
+    grids = dist.local_grids(*bases)
+    x, z = grids[0], grids[-1]
+    ez = coords.unit_vector_fields(dist)[-1]
     lift_basis = zbasis.derivative_basis(1)
 
     def lift(A):
@@ -133,6 +148,23 @@ def main(argv=None):
         t_start = float(series["t"][-1]) * tff
         solver.sim_time = t_start
         log(f"resumed at t = {series['t'][-1]:.2f} t_ff")
+    elif args.start and three:
+        st = np.load(args.start, allow_pickle=False)
+        if st["grid_coef"].shape[:2] != (args.ny, args.nx) or abs(float(st["Lx"]) - Lx) > 1e-9 \
+                or abs(float(st["Ly"]) - Ly) > 1e-9:
+            raise SystemExit(f"start state {st['grid_coef'].shape[:2]} on {float(st['Lx'])} x {float(st['Ly'])}; "
+                             f"this run {(args.ny, args.nx)} on {Lx} x {Ly}")
+        s = 2 * np.ravel(z) - 1
+        # grid_coef: (ny, nx, field, ncheb) Chebyshev coefficients in z of u, v, w, theta at the
+        # equispaced (y, x) points of this very grid; Dedalus' grid arrays are (x, y, z)
+        vals = np.polynomial.chebyshev.chebval(s, np.moveaxis(st["grid_coef"], -1, 0))  # (ny, nx, field, Nz)
+        vals = vals.transpose(2, 1, 0, 3)
+        T.change_scales(1)
+        u.change_scales(1)
+        T["g"] = 1 - np.ravel(z)[None, None, :] + vals[3]
+        for i in range(3):
+            u["g"][i] = vals[i]
+        log(f"start from {args.start} ({json.loads(str(st['meta']))})")
     elif args.start:
         st = np.load(args.start, allow_pickle=False)
         if abs(float(st["Lx"]) - Lx) > 1e-9:
@@ -161,10 +193,10 @@ def main(argv=None):
 
     # Nu at both walls (x-mean of -dT/dz) and 1 + <w T> (volume mean)
     dzT = d3.Differentiate(T, coords["z"])
-    nu_lo_op = -d3.Integrate(dzT(z=0), "x") / Lx
-    nu_up_op = -d3.Integrate(dzT(z=Lz), "x") / Lx
-    nu_vol_op = 1 + d3.Integrate((u @ ez) * T) / (Lx * Lz)
-    ke_op = d3.Integrate(0.5 * (u @ u)) / (Lx * Lz)
+    nu_lo_op = -d3.Integrate(dzT(z=0), hnames) / area
+    nu_up_op = -d3.Integrate(dzT(z=Lz), hnames) / area
+    nu_vol_op = 1 + d3.Integrate((u @ ez) * T) / (area * Lz)
+    ke_op = d3.Integrate(0.5 * (u @ u)) / (area * Lz)
 
     def scalar(op):
         return float(np.ravel(op.evaluate()["g"])[0])
@@ -241,7 +273,7 @@ def main(argv=None):
     nu = np.array(series["nu"])
     rec = dict(
         code="dedalus", dedalus_version=__import__("dedalus").__version__, case=name, Ra=Ra, Pr=Pr, Lx=Lx,
-        nx=args.nx, nz=args.nz, dealias=1.5, timestepper=args.timestepper, cfl_safety=args.safety,
+        nx=args.nx, ny=args.ny, Ly=Ly, nz=args.nz, dealias=1.5, timestepper=args.timestepper, cfl_safety=args.safety,
         max_dt_tff=args.max_dt, start=args.start, t_unit="free-fall times 1/sqrt(Ra Pr), from the start",
         t_ff=tff, steps=n_steps, dt_mean_tff=float(np.mean(dts)) if dts else None,
         dt_min_tff=float(np.min(dts)) if dts else None, wall_s=time.time() - t0, **series,

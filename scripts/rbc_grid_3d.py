@@ -14,6 +14,19 @@ Usage::
         [--out /work/runs/issue10/grid3d]
 
 Writes ``<out>/grid3d_ra<Ra>.json`` (the Nu records) and prints a markdown table.
+
+Against Dedalus (another code: ``scripts/dedalus_rbc.py``, 3D with ``--ny``), from the same
+start: ``--export start.npz`` writes the developed start in that script's 3D ``--start``
+format (Chebyshev coefficients in z of u, v, w, theta at the preset's x-y points), and
+``--dedalus <its JSON>`` compares the preset's record with Dedalus' (time means over the
+common window after ``--skip`` free-fall times, standard errors of ``--block`` blocks, and how
+long the two stay together pointwise).  ``--factors none`` runs the preset alone::
+
+    python scripts/rbc_grid_3d.py --factors none --t-end 60 --export /work/runs/issue10/ded3d/start.npz
+    /work/dedalus-venv/bin/python scripts/dedalus_rbc.py --ra 1e5 --pr 7 --nx 48 --ny 48 --nz 64 \
+        --t-end 60 --start /work/runs/issue10/ded3d/start.npz --out /work/runs/issue10/ded3d
+    python scripts/rbc_grid_3d.py --factors none --t-end 60 \
+        --dedalus /work/runs/issue10/ded3d/ra1e+05_pr7_dedalus.json
 """
 
 from __future__ import annotations
@@ -28,7 +41,12 @@ import math  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+import sys  # noqa: E402
+
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from rbc_nu_validation import block_stats, pointwise, pointwise_text  # noqa: E402
 
 
 def pad_modes(a: np.ndarray, plant_from, plant_to) -> np.ndarray:
@@ -38,6 +56,18 @@ def pad_modes(a: np.ndarray, plant_from, plant_to) -> np.ndarray:
         raise ValueError("pad_modes refines only")
     spec = a.reshape(plant_from.mode_shape + a.shape[-1:])
     return plant_from.fourier.resized(spec, plant_to.fourier).reshape(plant_to.n_modes, -1)
+
+
+def export_start(plant, X, Y, path, meta):
+    """Write the state ``(X, Y)`` of ``plant`` for ``dedalus_rbc.py --ny ... --start``:
+    ``grid_coef`` ``(ny, nx, 4, nz)``, the Chebyshev coefficients (``T_n(2 z - 1)``) of u, v, w
+    and theta (the perturbation of T = 1 - z) at the plant's equispaced x-y points."""
+    plant.reset(X[None], Y[None])
+    f = plant.fourier
+    fields = [f.to_physical(a, padded=False)[0] for a in plant.velocity()] + [plant.temperature_field()[0]]
+    coef = plant.cheb.to_coefficients(np.stack(fields, axis=2))  # (ny, nx, 4, nz)
+    ly, lx = f.lengths
+    np.savez(path, grid_coef=coef, Lx=lx, Ly=ly, meta=json.dumps(meta))
 
 
 def run(plant, X, Y, t_end, sample, tff):
@@ -58,10 +88,14 @@ def run(plant, X, Y, t_end, sample, tff):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--ra", type=float, default=1e5)
-    ap.add_argument("--factors", default="1.5,2", help="horizontal refinement factors (even grids)")
+    ap.add_argument("--factors", default="1.5,2", help="horizontal refinement factors (even grids); none: the preset alone")
     ap.add_argument("--t-end", type=float, default=5.0, help="free-fall times from the start")
     ap.add_argument("--sample", type=float, default=0.05, help="Nu sampling interval, free-fall times")
     ap.add_argument("--out", default="/work/runs/issue10/grid3d")
+    ap.add_argument("--export", default=None, help="write the start for dedalus_rbc.py --start here")
+    ap.add_argument("--dedalus", default=None, help="a dedalus_rbc.py JSON (same start) to compare the preset with")
+    ap.add_argument("--skip", type=float, default=5.0, help="free-fall times left out of the means (--dedalus)")
+    ap.add_argument("--block", type=float, default=5.0, help="block length for the standard errors (--dedalus)")
     a = ap.parse_args(argv)
 
     import gymnasium as gym
@@ -80,11 +114,16 @@ def main(argv=None):
     print(f"Ra {p0.Ra:g}, Pr {p0.Pr:g}: the preset {cfg.grid_text()}, dt {p0.dt:g}; developed start Nu "
           f"{d.nusselt_mean:.3f}, tails {d.tails}", flush=True)
     base = RBCPlant(p0)
+    if a.export:
+        export_start(base, d.X, d.Y, a.export, dict(Ra=p0.Ra, Pr=p0.Pr, nx=p0.nx, ny=p0.ny, nz=p0.nz, dt=p0.dt,
+                                                     source="RBCSuppress3D-v0 developed start", tails=d.tails))
+        print(f"start written to {a.export}", flush=True)
     records = {}
     t0, nu0, c0 = run(base, d.X, d.Y, a.t_end, a.sample, tff)
     records[f"{p0.nx}x{p0.ny}x{p0.nz}"] = dict(t=t0.tolist(), nu=nu0.tolist(), cpu_per_step=c0)
     rows = [(f"{p0.nx} x {p0.ny} x {p0.nz}", None, nu0, c0, spectral_tails(base))]
-    for f in (float(x) for x in a.factors.split(",")):
+    factors = [] if a.factors == "none" else [float(x) for x in a.factors.split(",")]
+    for f in factors:
         nx = int(2 * round(p0.nx * f / 2))
         ny = int(2 * round(p0.ny * f / 2))
         p = p0.replace(nx=nx, ny=ny)
@@ -107,6 +146,18 @@ def main(argv=None):
         cells = ["(the preset)"] * len(marks) if dnu is None else [f"{dnu[t0 <= m + 1e-9].max():.1e}" for m in marks]
         tl = f"{tails['fourier']:.1e} / {tails['fourier_y']:.1e} / {tails['chebyshev']:.1e}"
         print(f"| {name} | {np.trapezoid(nu, t0) / t0[-1]:.4f} | " + " | ".join(cells) + f" | {tl} | {1e3 * cpu:.0f} |")
+
+    if a.dedalus:
+        ded = json.loads(Path(a.dedalus).read_text())
+        mine = dict(t=t0.tolist(), nu=nu0.tolist())
+        t1 = min(t0[-1], ded["t"][-1])
+        sa, sb = (block_stats(r["t"], r["nu"], a.skip, t1, a.block) for r in (mine, ded))
+        err = math.hypot(sa["sem"], sb["sem"]) / sb["mean"]
+        print(f"\nagainst Dedalus ({ded.get('nx')} x {ded.get('ny')} x {ded.get('nz')}, {ded.get('timestepper')}, "
+              f"mean dt {ded.get('dt_mean_tff', float('nan')):.2e} t_ff), t_ff {a.skip:g}-{t1:.1f}: "
+              f"flowenvs {sa['mean']:.4f} +- {sa['sem']:.4f}, Dedalus {sb['mean']:.4f} +- {sb['sem']:.4f}, "
+              f"difference {100 * (sa['mean'] - sb['mean']) / sb['mean']:+.3f}% +- {100 * err:.3f}%; "
+              + pointwise_text(pointwise(mine, ded, marks=(1.0, 5.0, 10.0, 30.0, 60.0))))
 
 
 if __name__ == "__main__":

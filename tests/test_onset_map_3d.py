@@ -79,3 +79,30 @@ def test_grid_study_carries_the_fourier_series_to_a_finer_grid():
     np.testing.assert_allclose(vb, va, rtol=0, atol=1e-13 * np.abs(va).max())
     with pytest.raises(ValueError, match="refines"):
         g.pad_modes(fine.reshape(72, 3), b, a)
+
+
+def test_grid_study_exports_the_start_for_dedalus(tmp_path):
+    """scripts/rbc_grid_3d.py --export: the Chebyshev coefficients of theta at the plant's x-y
+    points give, at a height between the nodes, the plant's own sensor plane there (another
+    route: its interpolation matrix and band-limited values); w vanishes at the walls."""
+    from flowenvs.physics.rbc import RBCParams, RBCPlant
+
+    g = load_script("scripts/rbc_grid_3d.py")
+    p = RBCPlant(RBCParams(nx=8, ny=6, alpha_y=1.0, nz=9))
+    rng = np.random.default_rng(1)
+    X = 0.1 * (rng.standard_normal(p.X.shape[1:]) + 1j * rng.standard_normal(p.X.shape[1:]))
+    Y = 0.1 * (rng.standard_normal(p.Y.shape[1:]) + 1j * rng.standard_normal(p.Y.shape[1:]))
+    for j in (p.cheb.lower, p.cheb.upper):  # w = theta = 0 at the walls
+        X[:, j] = X[:, p.nz + j] = 0.0
+    path = tmp_path / "start.npz"
+    g.export_start(p, X, Y, path, dict(source="test"))
+    st = np.load(path)
+    coef = st["grid_coef"]
+    assert coef.shape == (6, 8, 4, 9) and float(st["Ly"]) == pytest.approx(2 * np.pi)
+    z = 0.37
+    theta = np.polynomial.chebyshev.chebval(2 * z - 1, np.moveaxis(coef[:, :, 3], -1, 0))
+    plane = p.sensors(heights=[z])[0, 0]  # (ny, nx) at the native points
+    assert np.abs(plane).max() > 1e-2
+    np.testing.assert_allclose(theta, plane, rtol=0, atol=1e-12 * np.abs(plane).max())
+    walls = np.polynomial.chebyshev.chebval(np.array([-1.0, 1.0]), np.moveaxis(coef[:, :, 2], -1, 0))
+    assert np.abs(walls).max() < 1e-12
