@@ -156,8 +156,8 @@ def main(argv=None):
         print(f"\nagainst Dedalus ({ded.get('nx')} x {ded.get('ny')} x {ded.get('nz')}, {ded.get('timestepper')}, "
               f"mean dt {ded.get('dt_mean_tff', float('nan')):.2e} t_ff), t_ff {a.skip:g}-{t1:.1f}: "
               f"flowenvs {sa['mean']:.4f} +- {sa['sem']:.4f}, Dedalus {sb['mean']:.4f} +- {sb['sem']:.4f}, "
-              f"difference {100 * (sa['mean'] - sb['mean']) / sb['mean']:+.3f}% +- {100 * err:.3f}%; "
-              + pointwise_text(pointwise(mine, ded, marks=(1.0, 5.0, 10.0, 30.0, 60.0))))
+              f"difference {100 * (sa['mean'] - sb['mean']) / sb['mean']:+.4f}% +- {100 * err:.3f}%; "
+              + pointwise_text(pointwise(mine, ded, marks=(1.0, 5.0, 10.0, 30.0, 50.0, 100.0, 200.0))))
 
 
 if __name__ == "__main__":
