@@ -38,15 +38,14 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
-
-import sys  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from rbc_nu_validation import block_stats, pointwise, pointwise_text  # noqa: E402
+from rbc_nu_validation import compare, pointwise, pointwise_text  # noqa: E402
 
 
 def pad_modes(a: np.ndarray, plant_from, plant_to) -> np.ndarray:
@@ -150,13 +149,11 @@ def main(argv=None):
     if a.dedalus:
         ded = json.loads(Path(a.dedalus).read_text())
         mine = dict(t=t0.tolist(), nu=nu0.tolist())
-        t1 = min(t0[-1], ded["t"][-1])
-        sa, sb = (block_stats(r["t"], r["nu"], a.skip, t1, a.block) for r in (mine, ded))
-        err = math.hypot(sa["sem"], sb["sem"]) / sb["mean"]
+        sa, sb, diff, err = compare(mine, ded, a.skip, a.block)
         print(f"\nagainst Dedalus ({ded.get('nx')} x {ded.get('ny')} x {ded.get('nz')}, {ded.get('timestepper')}, "
-              f"mean dt {ded.get('dt_mean_tff', float('nan')):.2e} t_ff), t_ff {a.skip:g}-{t1:.1f}: "
+              f"mean dt {ded.get('dt_mean_tff', float('nan')):.2e} t_ff), t_ff {a.skip:g}-{sa['t1']:.1f}: "
               f"flowenvs {sa['mean']:.4f} +- {sa['sem']:.4f}, Dedalus {sb['mean']:.4f} +- {sb['sem']:.4f}, "
-              f"difference {100 * (sa['mean'] - sb['mean']) / sb['mean']:+.4f}% +- {100 * err:.3f}%; "
+              f"difference {100 * diff:+.4f}% +- {100 * err:.3f}%; "
               + pointwise_text(pointwise(mine, ded, marks=(1.0, 5.0, 10.0, 30.0, 50.0, 100.0, 200.0))))
 
 
