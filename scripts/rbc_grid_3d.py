@@ -13,7 +13,8 @@ Usage::
     python scripts/rbc_grid_3d.py [--ra 1e5] [--factors 1.5,2] [--t-end 5] [--sample 0.05]
         [--out /work/runs/issue10/grid3d]
 
-Writes ``<out>/grid3d_ra<Ra>.json`` (the Nu records) and prints a markdown table.
+Writes ``<out>/grid3d_ra<Ra>.json`` (the Nu records) and ``<out>/grid3d_ra<Ra>.png`` (Nu(t) of
+each pair and its difference) and prints a markdown table.
 
 Against Dedalus (another code: ``scripts/dedalus_rbc.py``, 3D with ``--ny``), from the same
 start: ``--export start.npz`` writes the developed start in that script's 3D ``--start``
@@ -45,7 +46,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from rbc_nu_validation import compare, pointwise, pointwise_text  # noqa: E402
+from rbc_nu_validation import compare, plot_pairs, pointwise, pointwise_text  # noqa: E402
 
 
 def pad_modes(a: np.ndarray, plant_from, plant_to) -> np.ndarray:
@@ -146,15 +147,24 @@ def main(argv=None):
         tl = f"{tails['fourier']:.1e} / {tails['fourier_y']:.1e} / {tails['chebyshev']:.1e}"
         print(f"| {name} | {np.trapezoid(nu, t0) / t0[-1]:.4f} | " + " | ".join(cells) + f" | {tl} | {1e3 * cpu:.0f} |")
 
+    mine = dict(t=t0.tolist(), nu=nu0.tolist())
+    base_name = f"flowenvs {p0.nx} x {p0.ny} x {p0.nz}"
+    pairs = [(f"Ra {p0.Ra:g}: the preset and {k.replace('x', ' x ')}", mine, r, base_name, k.replace("x", " x "))
+             for k, r in list(records.items())[1:]]
     if a.dedalus:
         ded = json.loads(Path(a.dedalus).read_text())
-        mine = dict(t=t0.tolist(), nu=nu0.tolist())
+        pairs.append((f"Ra {p0.Ra:g}: flowenvs and Dedalus", mine, ded, base_name,
+                      f"Dedalus {ded.get('nx')} x {ded.get('ny')} x {ded.get('nz')}"))
         sa, sb, diff, err = compare(mine, ded, a.skip, a.block)
         print(f"\nagainst Dedalus ({ded.get('nx')} x {ded.get('ny')} x {ded.get('nz')}, {ded.get('timestepper')}, "
               f"mean dt {ded.get('dt_mean_tff', float('nan')):.2e} t_ff), t_ff {a.skip:g}-{sa['t1']:.1f}: "
               f"flowenvs {sa['mean']:.4f} +- {sa['sem']:.4f}, Dedalus {sb['mean']:.4f} +- {sb['sem']:.4f}, "
               f"difference {100 * diff:+.4f}% +- {100 * err:.3f}%; "
               + pointwise_text(pointwise(mine, ded, marks=(1.0, 5.0, 10.0, 30.0, 50.0, 100.0, 200.0))))
+
+    fig = plot_pairs(pairs, out / f"grid3d_ra{a.ra:.0e}.png")
+    if fig:
+        print(f"wrote {fig}")
 
 
 if __name__ == "__main__":

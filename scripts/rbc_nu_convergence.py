@@ -41,7 +41,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from rbc_nu_validation import (  # noqa: E402
-    block_stats, case_name, pointwise, pointwise_text, preset_params, run_case,
+    case_name, compare, plot_pairs, pointwise, pointwise_text, preset_params, run_case,
 )
 
 DEFAULT_OUT = Path("/work/runs/issue10/convergence")
@@ -76,7 +76,7 @@ def table(out, val, skip, block, tol=0.01):
         "tolerance | window | pointwise (one start) | spectral tails preset (Fourier / Chebyshev) | command |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    rows = []
+    rows, pairs = [], []
     for Ra, Pr in ROWS:
         name = case_name(Ra, Pr)
         base = val / f"{name}_flowenvs.json"
@@ -89,15 +89,12 @@ def table(out, val, skip, block, tol=0.01):
         a = json.loads(base.read_text())
         for fb in fines:
             b = json.loads(fb.read_text())
-            t1 = min(a["t"][-1], b["t"][-1])
-            sa = block_stats(a["t"], a["nu"], skip, t1, block)
-            sb = block_stats(b["t"], b["nu"], skip, t1, block)
-            d = (sa["mean"] - sb["mean"]) / sb["mean"]
-            e = math.hypot(sa["sem"], sb["sem"]) / sb["mean"]
+            sa, sb, d, e = compare(a, b, skip, block)
             ok = abs(d) <= tol
             pw = pointwise(a, b)
             rows.append(dict(Ra=Ra, Pr=Pr, preset=sa, fine=sb, diff=d, err=e, ok=ok, fine_grid=[b["nx"], b["nz"]],
                              pointwise=pw))
+            pairs.append((f"Ra {Ra:.0e}, Pr {Pr:g}", a, b, f"{a['nx']} x {a['nz']}", f"{b['nx']} x {b['nz']}"))
             lines.append(
                 f"| time-mean Nu | Ra {Ra:.0e}, Pr {Pr:g} | {a['nx']} x {a['nz']} ({a['dt']:g}) | {sa['mean']:.4f} +- {sa['sem']:.4f} | "
                 f"{b['nx']} x {b['nz']} ({b['dt']:g}) | {sb['mean']:.4f} +- {sb['sem']:.4f} | {d:+.3%} +- {e:.3%} | "
@@ -110,6 +107,9 @@ def table(out, val, skip, block, tol=0.01):
     print(text)
     (out / "convergence_table.md").write_text(text + "\n")
     (out / "convergence_summary.json").write_text(json.dumps(rows, indent=1))
+    fig = plot_pairs(pairs, out / "convergence_nu.png")
+    if fig:
+        print(f"wrote {fig}")
     return rows
 
 

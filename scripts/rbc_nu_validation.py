@@ -24,7 +24,7 @@ Usage (outputs under /work/runs/issue10/validation unless --out):
     python scripts/rbc_nu_validation.py run --ra 1e5 --pr 7 --t-avg 500
     /work/dedalus-venv/bin/python scripts/dedalus_rbc.py --ra 1e5 --pr 7 --t-end 500 \\
         --start /work/runs/issue10/validation/ra1e+05_pr7_start.npz
-    python scripts/rbc_nu_validation.py table     # prints and writes validation_table.md
+    python scripts/rbc_nu_validation.py table     # prints and writes validation_table.md, validation_nu.png
 
 Where the env's 150 t_ff spin-up does not fit in one sitting, ``partial --ra RA --pr PR``
 writes ``<case>_partial_start.npz`` from the spin-up's checkpoint in the cache (the state
@@ -343,9 +343,42 @@ def pointwise_text(pw):
     return f"max abs(dNu) {s} t_ff; first 1% departure " + ("none" if dep is None else f"at {dep:.0f} t_ff")
 
 
+def plot_pairs(pairs, path):
+    """Nu(t) of record pairs from one start, one column per pair: both curves on top and
+    ``|Nu_a - Nu_b|`` (``b`` interpolated onto ``a``'s samples, log scale) below.  ``pairs``:
+    ``(title, a, b, label_a, label_b)`` with records ``{"t": ..., "nu": ...}``.  Writes ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(pairs)
+    if n == 0:
+        return None
+    fig, ax = plt.subplots(2, n, figsize=(4.2 * n, 5.2), sharex="col", squeeze=False,
+                           gridspec_kw=dict(height_ratios=(3, 2)))
+    for j, (title, a, b, la, lb) in enumerate(pairs):
+        ta, na = np.asarray(a["t"], float), np.asarray(a["nu"], float)
+        tb, nb = np.asarray(b["t"], float), np.asarray(b["nu"], float)
+        ax[0, j].plot(ta, na, lw=1.0, label=la)
+        ax[0, j].plot(tb, nb, lw=1.0, ls="--", label=lb)
+        ax[0, j].set_title(title, fontsize=9)
+        ax[0, j].legend(fontsize=7)
+        m = ta <= tb[-1] + 1e-9
+        d = np.abs(na[m] - np.interp(ta[m], tb, nb))
+        ax[1, j].semilogy(ta[m], np.maximum(d, 1e-16), lw=0.8, color="k")
+        ax[1, j].set_xlabel("t / t_ff")
+    ax[0, 0].set_ylabel("Nu")
+    ax[1, 0].set_ylabel("|dNu|")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def table(out, skip, block, tol=0.02, md_name="validation_table.md"):
     out = Path(out)
-    rows = []
+    rows, pairs = [], []
     lines = [
         "| quantity | case (Lx = 2 pi, no-slip, isothermal) | flowenvs | reference (Dedalus 3.0.5) | difference | "
         "tolerance | window | source / command |",
@@ -368,6 +401,8 @@ def table(out, skip, block, tol=0.02, md_name="validation_table.md"):
         ok = abs(diff) <= tol
         pw = pointwise(a, b)
         rows.append(dict(case=name, flowenvs=sa, dedalus=sb, diff=diff, err=err, ok=ok, pointwise=pw))
+        pairs.append((f"Ra {Ra:.0e}, Pr {Pr:g}", a, b, f"flowenvs {a['nx']} x {a['nz']}",
+                      f"Dedalus {b['nx']} x {b['nz']}"))
         lines.append(
             f"| time-mean Nu | Ra {Ra:.0e}, Pr {Pr:g} | {sa['mean']:.3f} +- {sa['sem']:.3f} ({a['nx']} x {a['nz']}, "
             f"dt {a['dt']:g}) | {sb['mean']:.3f} +- {sb['sem']:.3f} ({b['nx']} x {b['nz']}, {b.get('timestepper', '')}) | "
@@ -380,6 +415,9 @@ def table(out, skip, block, tol=0.02, md_name="validation_table.md"):
     (out / md_name).write_text(text + "\n")
     with open(out / "validation_summary.json", "w") as fh:
         json.dump(rows, fh, indent=1)
+    fig = plot_pairs(pairs, out / "validation_nu.png")
+    if fig:
+        print(f"wrote {fig}")
     return rows
 
 

@@ -61,3 +61,4 @@ def test_convergence_table_reads_a_pr_row(tmp_path):
     assert row["pointwise"]["max_abs"][5.0] == pytest.approx(0.04, rel=1e-9)
     assert row["pointwise"]["first_departure"] is None
     assert "Pr 0.71" in (tmp_path / "convergence_table.md").read_text()
+    assert (tmp_path / "convergence_nu.png").stat().st_size > 10_000  # the figure of the pair
