@@ -268,10 +268,11 @@ def test_even_odd_solve_steps_as_the_dense_one(ndim, monkeypatch):
     only; the growing flow amplifies the difference a little)."""
     if ndim == 2:
         p = RBCParams(Ra=5e4, nx=32, nz=49, dt=5e-5)
-        modes, wall_shape, grow = [1, 2, 3, 4], (1, 32), 1.1
+        modes, wall_shape, grow, tol = [1, 2, 3, 4], (1, 32), 1.3, 1e-11  # 2.3e-12 reached
     else:
         p = RBCParams(Ra=2e4, nx=8, ny=8, alpha_y=1.0, nz=49, dt=1e-4)
-        modes, wall_shape, grow = [1, 2, 8, 9], (1, 8, 8), 1.1  # (ky, kx) = (0, 1), (0, 2), (1, 0), (1, 1)
+        # (ky, kx) = (0, 1), (0, 2), (1, 0), (1, 1)
+        modes, wall_shape, grow, tol = [1, 2, 8, 9], (1, 8, 8), 1.1, 2e-11  # 5.7e-12 (X), 4.8e-12 (Y) reached
     rng = np.random.default_rng(5)
     plants = [RBCPlant(p)]
     monkeypatch.setattr(RBCPlant, "REFLECT_MIN_ROWS", 10**9)
@@ -279,7 +280,8 @@ def test_even_odd_solve_steps_as_the_dense_one(ndim, monkeypatch):
     z = plants[0].cheb.z
     X = np.zeros(plants[0].X.shape, complex)
     Y = None if ndim == 2 else np.zeros(plants[0].Y.shape, complex)
-    amp = 0.1 * (rng.standard_normal((3, 4)) + 1j * rng.standard_normal((3, 4)))
+    fields = 2 if ndim == 2 else 3  # w, theta (and eta)
+    amp = 0.1 * (rng.standard_normal((fields, 4)) + 1j * rng.standard_normal((fields, 4)))
     for i, m in enumerate(modes):
         X[0, m, : p.nz] = amp[0, i] * np.sin(np.pi * z) ** 2  # w = dw/dz = 0 at the walls
         X[0, m, p.nz :] = amp[1, i] * np.sin(np.pi * z)
@@ -296,4 +298,4 @@ def test_even_odd_solve_steps_as_the_dense_one(ndim, monkeypatch):
     for name in ("X",) + (("Y",) if Y is not None else ()):
         a, b = (getattr(pl, name) for pl in plants)
         d = np.abs(a - b).max()
-        assert 0 < d < 2e-11 * np.abs(b).max()  # 2.7e-12 (2D), 5.7e-12 and 4.8e-12 (3D X, Y) reached
+        assert 0 < d < tol * np.abs(b).max()
