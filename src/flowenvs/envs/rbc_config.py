@@ -49,9 +49,10 @@ the default start is a developed state from a seeded spin-up (docs/convection-pr
 
 
 class ResolutionWarning(UserWarning):
-    """A grid fails a resolution measure for its Ra (docs/convection-presets.md): a user-set
-    grid either measure, a developed start (the presets' too: the 3D ones are coarse by
-    necessity) the spectral tails; issued once per process for each (env, grid, Ra, Pr, alpha_x)."""
+    """A grid fails a resolution measure for its Ra (docs/convection-presets.md): a grid the
+    user sets, by the a-priori measures; any developed start, the preset's own included (the
+    3D presets are coarse by necessity), by its spectral tails.  Issued once per process for
+    each (env, grid, Ra, Pr, alpha_x)."""
 
 
 _WARNED: set = set()

@@ -108,9 +108,10 @@ def preset_for(Ra: float, ndim: int = 2, Pr: float = 7.0, Lx: float = 2 * math.p
             return row.nx
         return int(2 * math.ceil(row.nx * L / (2 * math.pi) / 2))
 
-    s = min(1.0, math.sqrt(7.0 / float(Pr)))
-    dt = row.dt * s if s < 1.0 else row.dt
-    ci = row.control_interval if s == 1.0 else max(1, int(round(row.control_interval / s)))
+    dt, ci = row.dt, row.control_interval
+    if Pr > 7.0:
+        s = math.sqrt(7.0 / float(Pr))
+        dt, ci = row.dt * s, max(1, int(round(row.control_interval / s)))
     out = dict(nx=points(Lx), nz=row.nz, dt=dt, control_interval=ci, row=row)
     if ndim == 3:
         out["ny"] = points(Ly if Ly is not None else Lx)
