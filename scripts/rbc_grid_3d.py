@@ -26,8 +26,13 @@ long the two stay together pointwise).  ``--factors none`` runs the preset alone
     python scripts/rbc_grid_3d.py --factors none --t-end 60 --export /work/runs/issue10/ded3d/start.npz
     /work/dedalus-venv/bin/python scripts/dedalus_rbc.py --ra 1e5 --pr 7 --nx 48 --ny 48 --nz 64 \
         --t-end 60 --start /work/runs/issue10/ded3d/start.npz --out /work/runs/issue10/ded3d
-    python scripts/rbc_grid_3d.py --factors none --t-end 60 \
+    python scripts/rbc_grid_3d.py --factors none --t-end 60 --reuse \
         --dedalus /work/runs/issue10/ded3d/ra1e+05_pr7_dedalus.json
+
+``--reuse`` takes each grid's record from ``<out>/grid3d_ra<Ra>.json`` when an earlier run there
+had the same Ra, Pr, dt, sampling and start (a digest of the developed state) and reached
+``--t-end`` (the last command above then only reads; without it the preset runs again, about 5
+minutes per 10 t_ff at Ra 1e5).  The file keeps every grid's longest record.
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import hashlib  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 import sys  # noqa: E402
@@ -70,6 +76,37 @@ def export_start(plant, X, Y, path, meta):
     np.savez(path, grid_coef=coef, Lx=lx, Ly=ly, meta=json.dumps(meta))
 
 
+def run_key(p, sample, X, Y) -> dict:
+    """What a saved record must share with this run to be reused: Ra, Pr, dt, the sampling
+    interval and the start (a digest of the developed state's bytes)."""
+    h = hashlib.sha1(np.ascontiguousarray(X).tobytes() + np.ascontiguousarray(Y).tobytes()).hexdigest()[:16]
+    return dict(Ra=p.Ra, Pr=p.Pr, dt=p.dt, sample=sample, start=h)
+
+
+def load_saved(path, key) -> dict:
+    """The records of an earlier run in ``path`` (``grid3d_ra<Ra>.json``) if it had the same
+    :func:`run_key`, else ``{}`` (and a line saying why nothing is reused)."""
+    path = Path(path)
+    if not path.exists():
+        return {}
+    old = json.loads(path.read_text())
+    if old.get("key") != key:
+        print(f"{path}: another Ra, Pr, dt, sampling or start; nothing reused", flush=True)
+        return {}
+    return old["records"]
+
+
+def saved_record(saved, name, t_end, sample):
+    """``(t, Nu, CPU s per step, tails at the end of the saved run)`` of grid ``name`` cut to
+    ``t_end``, if the saved records hold it up to at least ``t_end``; else None."""
+    r = saved.get(name)
+    if r is None or r["t"][-1] < t_end - 1e-9:
+        return None
+    t = np.array(r["t"])
+    keep = t <= t_end + 0.5 * sample
+    return t[keep], np.array(r["nu"])[keep], r["cpu_per_step"], r["tails_end"]
+
+
 def run(plant, X, Y, t_end, sample, tff):
     plant.reset(X[None], Y[None])
     k = max(1, int(round(sample * tff / plant.params.dt)))
@@ -96,6 +133,10 @@ def main(argv=None):
     ap.add_argument("--dedalus", default=None, help="a dedalus_rbc.py JSON (same start) to compare the preset with")
     ap.add_argument("--skip", type=float, default=5.0, help="free-fall times left out of the means (--dedalus)")
     ap.add_argument("--block", type=float, default=5.0, help="block length for the standard errors (--dedalus)")
+    ap.add_argument("--reuse", action="store_true",
+                    help="take a grid's record from <out>/grid3d_ra<Ra>.json where it was run before from the same "
+                         "start with the same Ra, Pr, dt and sampling to at least --t-end (cut to --t-end), instead "
+                         "of running it again")
     a = ap.parse_args(argv)
 
     import gymnasium as gym
@@ -114,14 +155,28 @@ def main(argv=None):
     print(f"Ra {p0.Ra:g}, Pr {p0.Pr:g}: the preset {cfg.grid_text()}, dt {p0.dt:g}; developed start Nu "
           f"{d.nusselt_mean:.3f}, tails {d.tails}", flush=True)
     base = RBCPlant(p0)
+    out = Path(a.out)
+    saved_path = out / f"grid3d_ra{a.ra:.0e}.json"
+    key = run_key(p0, a.sample, d.X, d.Y)
+    saved = load_saved(saved_path, key) if a.reuse else {}
+
+    def record(plant, X, Y, name):
+        """``(t, Nu, CPU s per step, spectral tails at the end)`` of one grid: its saved record
+        (``--reuse``) or a new run."""
+        got = saved_record(saved, name, a.t_end, a.sample)
+        if got is not None:
+            print(f"  {name}: the saved record, to {got[0][-1]:.1f} t_ff", flush=True)
+            return got
+        return run(plant, X, Y, a.t_end, a.sample, tff) + (spectral_tails(plant),)
+
     if a.export:
         export_start(base, d.X, d.Y, a.export, dict(Ra=p0.Ra, Pr=p0.Pr, nx=p0.nx, ny=p0.ny, nz=p0.nz, dt=p0.dt,
                                                      source="RBCSuppress3D-v0 developed start", tails=d.tails))
         print(f"start written to {a.export}", flush=True)
     records = {}
-    t0, nu0, c0 = run(base, d.X, d.Y, a.t_end, a.sample, tff)
-    records[f"{p0.nx}x{p0.ny}x{p0.nz}"] = dict(t=t0.tolist(), nu=nu0.tolist(), cpu_per_step=c0)
-    rows = [(f"{p0.nx} x {p0.ny} x {p0.nz}", None, nu0, c0, spectral_tails(base))]
+    t0, nu0, c0, tails0 = record(base, d.X, d.Y, f"{p0.nx}x{p0.ny}x{p0.nz}")
+    records[f"{p0.nx}x{p0.ny}x{p0.nz}"] = dict(t=t0.tolist(), nu=nu0.tolist(), cpu_per_step=c0, tails_end=tails0)
+    rows = [(f"{p0.nx} x {p0.ny} x {p0.nz}", None, nu0, c0, tails0)]
     factors = [] if a.factors == "none" else [float(x) for x in a.factors.split(",")]
     for f in factors:
         nx = int(2 * round(p0.nx * f / 2))
@@ -131,13 +186,12 @@ def main(argv=None):
         X = pad_modes(d.X, base, fine)
         Y = pad_modes(d.Y, base, fine)
         print(f"  {nx} x {ny} x {p.nz} ...", flush=True)
-        t1, nu1, c1 = run(fine, X, Y, a.t_end, a.sample, tff)
-        records[f"{nx}x{ny}x{p.nz}"] = dict(t=t1.tolist(), nu=nu1.tolist(), cpu_per_step=c1)
-        rows.append((f"{nx} x {ny} x {p.nz}", np.abs(nu1 - nu0), nu1, c1, spectral_tails(fine)))
-    out = Path(a.out)
+        t1, nu1, c1, tails1 = record(fine, X, Y, f"{nx}x{ny}x{p.nz}")
+        records[f"{nx}x{ny}x{p.nz}"] = dict(t=t1.tolist(), nu=nu1.tolist(), cpu_per_step=c1, tails_end=tails1)
+        rows.append((f"{nx} x {ny} x {p.nz}", np.abs(nu1 - nu0), nu1, c1, tails1))
     out.mkdir(parents=True, exist_ok=True)
-    (out / f"grid3d_ra{a.ra:.0e}.json").write_text(json.dumps(dict(Ra=p0.Ra, Pr=p0.Pr, dt=p0.dt, t_ff=tff,
-                                                                   records=records)))
+    kept = {k: r for k, r in saved.items() if k not in records or r["t"][-1] > records[k]["t"][-1]}
+    saved_path.write_text(json.dumps(dict(Ra=p0.Ra, Pr=p0.Pr, dt=p0.dt, t_ff=tff, key=key, records={**records, **kept})))
     marks = [m for m in (1, 2, 5, 10, 20, 50) if m <= a.t_end + 1e-9]
     print(f"\n| grid | Nu mean, t_ff 0-{a.t_end:g} | " + " | ".join(f"max abs(dNu) up to {m} t_ff" for m in marks)
           + " | tails at the end (x / y / z) | CPU ms per step |")

@@ -106,3 +106,41 @@ def test_grid_study_exports_the_start_for_dedalus(tmp_path):
     np.testing.assert_allclose(theta, plane, rtol=0, atol=1e-12 * np.abs(plane).max())
     walls = np.polynomial.chebyshev.chebval(np.array([-1.0, 1.0]), np.moveaxis(coef[:, :, 2], -1, 0))
     assert np.abs(walls).max() < 1e-12
+
+
+def test_grid_study_reuses_a_saved_record_only_from_the_same_run(tmp_path, capsys):
+    """scripts/rbc_grid_3d.py --reuse: a record saved from a longer run, cut to a shorter
+    window, is the new run of that window bit for bit (the same start, dt and sampling); a
+    record of another start or sampling is not reused, nor one too short."""
+    import json
+
+    from flowenvs.physics.rbc import RBCParams, RBCPlant, free_fall_time
+
+    g = load_script("scripts/rbc_grid_3d.py")
+    p = RBCParams(Ra=3000.0, nx=8, ny=6, alpha_y=1.0, nz=9, dt=1e-3)
+    plant = RBCPlant(p)
+    rng = np.random.default_rng(2)
+    X = 1e-2 * (rng.standard_normal(plant.X.shape[1:]) + 0j)
+    Y = 1e-2 * (rng.standard_normal(plant.Y.shape[1:]) + 0j)
+    for j in (plant.cheb.lower, plant.cheb.upper):
+        X[:, j] = X[:, plant.nz + j] = 0.0
+    tff = free_fall_time(p.Ra, p.Pr)
+    sample = 0.5
+    t, nu, cpu = g.run(plant, X, Y, 3.0, sample, tff)
+    key = g.run_key(p, sample, X, Y)
+    path = tmp_path / "grid3d.json"
+    path.write_text(json.dumps(dict(key=key, records={"8x6x9": dict(t=t.tolist(), nu=nu.tolist(), cpu_per_step=cpu,
+                                                                    tails_end={"fourier": 0.0})})))
+    saved = g.load_saved(path, key)
+    got = g.saved_record(saved, "8x6x9", 1.5, sample)
+    t2, nu2, _ = g.run(RBCPlant(p), X, Y, 1.5, sample, tff)
+    assert t2[-1] >= 1.5 and len(t2) < len(t) and abs(nu2[-1] - 1.0) > 1e-6  # a shorter window, not still
+    np.testing.assert_array_equal(got[0], t2)
+    np.testing.assert_array_equal(got[1], nu2)
+    assert g.saved_record(saved, "8x6x9", 4.0, sample) is None  # too short
+    assert g.saved_record(saved, "12x8x9", 1.5, sample) is None  # another grid
+    Y2 = Y.copy()
+    Y2[1, 3] += 1e-12
+    assert g.load_saved(path, g.run_key(p, sample, X, Y2)) == {}
+    assert g.load_saved(path, g.run_key(p, 0.25, X, Y)) == {}
+    assert "nothing reused" in capsys.readouterr().out
