@@ -56,15 +56,25 @@ def test_threaded_channel_step_is_the_single_thread_step_bit_for_bit(monkeypatch
     assert np.array_equal(one.V, three.V) and np.array_equal(one.E, three.E)
 
 
-def test_column_shares_of_a_product_are_the_whole_product_bit_for_bit():
+def test_column_shares_of_a_product_are_the_one_thread_product_bit_for_bit():
+    """matmul_columns: any share count gives the one-thread product bit for bit, also for
+    column counts that are not a multiple of the kernels' blocks (1001, 4097: OpenBLAS's
+    AVX-512 kernels round such a remainder differently in a call of another width, which a
+    split at the block edges alone did not survive); the one-thread product is numpy's to
+    round-off, and is numpy's itself when the count is a multiple of COLUMN_ALIGN."""
     rng = np.random.default_rng(0)
-    for n, cols in ((33, 512), (65, 2176), (97, 8448), (33, 1001)):
+    for n, cols in ((33, 512), (65, 2176), (97, 8448), (33, 1001), (65, 1001), (97, 4097), (33, 40)):
         A, X = rng.standard_normal((n, n)), rng.standard_normal((2, n, cols))
         whole = np.matmul(A, X)
+        one = np.empty_like(whole)
+        threads.matmul_columns(A, X, one, 1)
+        if cols % threads.COLUMN_ALIGN == 0:
+            assert np.array_equal(one, whole), (n, cols)
+        np.testing.assert_allclose(one, whole, rtol=0, atol=4 * n * np.finfo(float).eps * np.abs(whole).max())
         for parts in (2, 3, 4):
             out = np.empty_like(whole)
             threads.matmul_columns(A, X, out, parts)
-            assert np.array_equal(whole, out), (n, cols, parts)
+            assert np.array_equal(one, out), (n, cols, parts)
     assert threads.split_range(512, 3, 64) == [(0, 192), (192, 320), (320, 512)]
 
 

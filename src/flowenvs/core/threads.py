@@ -90,14 +90,34 @@ def run_parts(fn, args: list) -> None:
 COLUMN_ALIGN = 64
 """Edges of the column shares of :func:`matmul_columns`: BLAS kernels work on blocks of a few
 columns and may round a block's remainder differently, so a share starts at a multiple of a
-block (with OpenBLAS the products are then the same bit for bit; tests/test_threads.py)."""
+block, and the columns beyond the last multiple are always a product of their own (with
+OpenBLAS the products are then the same bit for bit whatever the share count;
+tests/test_threads.py)."""
 
 
 def matmul_columns(A, X, out, parts: int):
     """``np.matmul(A, X, out=out)`` with the columns (last axis) of ``X`` and ``out`` in
-    ``parts`` contiguous shares (edges at multiples of :data:`COLUMN_ALIGN`), one per thread."""
-    if parts <= 1:
+    ``parts`` contiguous shares (edges at multiples of :data:`COLUMN_ALIGN`), one per thread.
+
+    The last ``ncols % COLUMN_ALIGN`` columns are a product of their own (on the last
+    share's thread), whatever ``parts``, one included: OpenBLAS rounds the few columns beyond
+    its last full block differently depending on how many columns the call had (its AVX-512
+    kernels do, for counts that are not a multiple of 8), so without that the share count
+    could change them."""
+    ncols = X.shape[-1]
+    main = ncols - ncols % COLUMN_ALIGN
+    groups = [[r] for r in split_range(main, parts, COLUMN_ALIGN)] if main else []
+    if main < ncols:
+        if groups:
+            groups[-1].append((main, ncols))
+        else:
+            groups = [[(0, ncols)]]
+    if groups == [[(0, ncols)]]:
         return np.matmul(A, X, out=out)
-    run_parts(lambda a, b: np.matmul(A, X[..., a:b], out=out[..., a:b]),
-              split_range(X.shape[-1], parts, COLUMN_ALIGN))
+
+    def work(ranges):
+        for a, b in ranges:
+            np.matmul(A, X[..., a:b], out=out[..., a:b])
+
+    run_parts(work, [(g,) for g in groups])
     return out
