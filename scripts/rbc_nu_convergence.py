@@ -22,11 +22,19 @@ Usage (outputs under /work/runs/issue10/convergence unless --out):
     python scripts/rbc_nu_convergence.py --ra 1e5 --t-avg 400
     python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 20 \
         --start-npz /work/runs/issue10/validation/ra1e+06_pr0.71_partial_start.npz
+    python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 70 --seed-ra 1e5 --transient 25 \
+        --out /work/runs/issue10/conv_pr071 --validation /work/runs/issue10/empty
     python scripts/rbc_nu_convergence.py --table --skip 0 --block 2
     python scripts/rbc_nu_convergence.py --table     # prints and writes convergence_table.md
 
 The preset-grid record of a Ra is the validation run's (``rbc_nu_validation.py run``, same Pr)
 when that exists in ``--validation`` (same start, grid and dt), else it is run here.
+
+``--seed-ra RA0 --transient T``: a start without the env's 150 t_ff spin-up at this Ra (at
+Ra 1e6, Pr 0.71 that is about 356 000 steps): the developed state of the preset at ``RA0``
+(same Pr; cheap at 1e5) carried to this Ra's preset grid (``rbc_nu_validation.seed_start``),
+then ``T`` free-fall times at this Ra on the preset grid (``<case>_transient_flowenvs.json``),
+whose end state (``<case>_dev<T>_start.npz``) starts both grids.
 """
 
 from __future__ import annotations
@@ -41,7 +49,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from rbc_nu_validation import (  # noqa: E402
-    case_name, compare, plot_pairs, pointwise, pointwise_text, preset_params, run_case,
+    case_name, compare, export_start, plot_pairs, pointwise, pointwise_text, preset_params, run_case, seed_start,
 )
 
 DEFAULT_OUT = Path("/work/runs/issue10/convergence")
@@ -67,6 +75,29 @@ def run_row(Ra, Pr, t_avg, factor, out, val, sample, log, start_npz=None):
     nxf, nzf = fine_grid(p.nx, p.nz, factor)
     tag = f"fine{nxf}x{nzf}"
     run_case(Ra, Pr, t_avg, sample, out, nx=nxf, nz=nzf, tag=tag, start_npz=start_npz, log=log)
+
+
+def transient_start(Ra, Pr, seed_ra, t_transient, out, sample, log):
+    """``--seed-ra``: the start file of both grids (see the module docstring); reused if there."""
+    import numpy as np
+
+    from flowenvs.physics.rbc import RBCPlant
+
+    path = Path(out) / f"{case_name(Ra, Pr)}_dev{t_transient:g}_start.npz"
+    if path.exists():
+        log(f"start {path} exists: reused")
+        return path
+    seed = seed_start(Ra, Pr, seed_ra, out, log=log)
+    run_case(Ra, Pr, t_transient, sample, out, tag="transient", start_npz=seed, log=log)
+    z = np.load(Path(out) / f"{case_name(Ra, Pr, 'transient')}_flowenvs_ckpt.npz")  # the state at the end
+    p = preset_params(Ra, Pr)
+    plant = RBCPlant(p)
+    plant.reset(z["X"][None])
+    export_start(plant, path, dict(Ra=Ra, Pr=Pr, nx=p.nx, nz=p.nz, dt=p.dt, source=(
+        f"the Ra {seed_ra:g}, Pr {Pr:g} developed_state (seed 0) regridded to {p.nx} x {p.nz}, "
+        f"then {t_transient:g} t_ff at Ra {Ra:g}")))
+    log(f"start after the transient written to {path}")
+    return path
 
 
 def table(out, val, skip, block, tol=0.01):
@@ -120,6 +151,9 @@ def main(argv=None):
     ap.add_argument("--start-npz", default=None,
                     help="start both grids from this coefficient file (rbc_nu_validation.py format) "
                          "instead of the developed state")
+    ap.add_argument("--seed-ra", type=float, default=None,
+                    help="start from the developed state of this Ra (same Pr) after --transient t_ff at the row's Ra")
+    ap.add_argument("--transient", type=float, default=25.0, help="free-fall times of the --seed-ra transient")
     ap.add_argument("--t-avg", type=float, default=400.0, help="free-fall times after the developed start")
     ap.add_argument("--factor", type=float, default=1.5)
     ap.add_argument("--sample", type=float, default=0.1)
@@ -133,9 +167,13 @@ def main(argv=None):
     def log(s):
         print(time.strftime("%H:%M:%S"), s, flush=True)
 
+    if args.seed_ra is not None and args.start_npz is not None:
+        ap.error("give --seed-ra or --start-npz, not both")
     for Ra in args.ra or []:
-        run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log,
-                start_npz=args.start_npz)
+        start = args.start_npz
+        if args.seed_ra is not None:
+            start = transient_start(Ra, args.pr, args.seed_ra, args.transient, args.out, args.sample, log)
+        run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log, start_npz=start)
     if args.table or not args.ra:
         table(args.out, args.validation, args.skip, args.block)
     return 0
