@@ -34,7 +34,7 @@ when that exists in ``--validation`` (same start, grid and dt), else it is run h
 Ra 1e6, Pr 0.71 that is about 356 000 steps): the developed state of the preset at ``RA0``
 (same Pr; cheap at 1e5) carried to this Ra's preset grid (``rbc_nu_validation.seed_start``),
 then ``T`` free-fall times at this Ra on the preset grid (``<case>_transient_flowenvs.json``),
-whose end state (``<case>_dev<T>_start.npz``) starts both grids.
+whose end state (``<case>_from<RA0>_dev<T>_start.npz``) starts both grids.
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ def transient_start(Ra, Pr, seed_ra, t_transient, out, sample, log):
 
     from flowenvs.physics.rbc import RBCPlant
 
-    path = Path(out) / f"{case_name(Ra, Pr)}_dev{t_transient:g}_start.npz"
+    path = Path(out) / f"{case_name(Ra, Pr)}_from{seed_ra:.0e}_dev{t_transient:g}_start.npz"
     if path.exists():
         log(f"start {path} exists: reused")
         return path
