@@ -100,6 +100,15 @@ def transient_start(Ra, Pr, seed_ra, t_transient, out, sample, log):
     return path
 
 
+def start_text(rec):
+    """Where a record started, for the table: the env's developed state, or a start file and what it says it is."""
+    st = rec.get("start", {})
+    if st.get("kind", "").startswith("developed_state"):
+        return "the developed start"
+    src = st.get("source")
+    return f"the start {Path(st.get('path', '?')).name}" + (f" ({src})" if src else "")
+
+
 def table(out, val, skip, block, tol=0.01):
     out, val = Path(out), Path(val)
     lines = [
@@ -128,9 +137,9 @@ def table(out, val, skip, block, tol=0.01):
             pairs.append((f"Ra {Ra:.0e}, Pr {Pr:g}", a, b, f"{a['nx']} x {a['nz']}", f"{b['nx']} x {b['nz']}"))
             lines.append(
                 f"| time-mean Nu | Ra {Ra:.0e}, Pr {Pr:g} | {a['nx']} x {a['nz']} ({a['dt']:g}) | {sa['mean']:.4f} +- {sa['sem']:.4f} | "
-                f"{b['nx']} x {b['nz']} ({b['dt']:g}) | {sb['mean']:.4f} +- {sb['sem']:.4f} | {d:+.3%} +- {e:.3%} | "
-                f"{tol:.0%} {'passes' if ok else '**fails**'} | t_ff {sa['t0']:.0f}-{sa['t1']:.0f} after the developed "
-                f"start ({sa['n_blocks']} blocks of {block:g}) | {pointwise_text(pw)} | "
+                f"{b['nx']} x {b['nz']} ({b['dt']:g}) | {sb['mean']:.4f} +- {sb['sem']:.4f} | {100 * d:+.2g}% +- {e:.3%} | "
+                f"{tol:.0%} {'passes' if ok else '**fails**'} | t_ff {sa['t0']:.0f}-{sa['t1']:.0f} after {start_text(a)} "
+                f"({sa['n_blocks']} blocks of {block:g}) | {pointwise_text(pw)} | "
                 f"{a['tails_end']['fourier']:.1e} / {a['tails_end']['chebyshev']:.1e} | "
                 f"scripts/rbc_nu_convergence.py --ra {Ra:.0e} --pr {Pr:g} |"
             )
