@@ -95,3 +95,23 @@ def test_threaded_convection_products_are_the_single_thread_ones_bit_for_bit(mon
         out.append((len(lp.shares), pl.X.copy()))
     assert out[0][0] == 1 and out[1][0] == 2
     assert np.abs(out[0][1]).max() > 1e-3 and np.array_equal(out[0][1], out[1][1])
+
+
+def test_threaded_2d_convection_products_are_the_single_thread_ones_bit_for_bit(monkeypatch):
+    """The 2D convection term with its level ranges on threads (RBCPlant.THREAD_WORK_2D) gives
+    the one-thread state bit for bit, for one member and for a batch."""
+    from flowenvs.physics.rbc import RBCParams, RBCPlant
+
+    monkeypatch.setattr(RBCPlant, "THREAD_WORK_2D", 0)
+    for batch in (1, 3):
+        out = []
+        for setting in ("1", "2"):
+            monkeypatch.setattr(threads, "_SETTING", setting)
+            pl = RBCPlant(RBCParams(Ra=2e4, nx=32, nz=17, dt=2e-4), batch=batch)
+            X = pl.X.copy()
+            X[:, 1:] += 1e-2 * np.random.default_rng(batch).standard_normal(X[:, 1:].shape)
+            pl.reset(X=X)
+            pl.step(None, nsteps=4)
+            out.append((pl._buf[batch].shares, pl.X.copy()))
+        assert out[0][0] == [(0, 17)] and out[1][0] == [(0, 8), (8, 17)]
+        assert np.abs(out[0][1] - X).max() > 1e-4 and np.array_equal(out[0][1], out[1][1])

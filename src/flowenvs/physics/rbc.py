@@ -42,6 +42,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..core import BlockStepper, ChebyshevGrid
+from ..core.threads import run_parts, split_range, threads_for
 from .plant_base import SpectralPlant
 from .rbc_params import RBCParams
 from .rbc_operators import (  # noqa: F401
@@ -414,10 +415,10 @@ class RBCPlant(SpectralPlant):
                 Dth=d[:, 2 * n :], Dwc0=Dw[:, :, 0], D2w=D2w, D2w1=D2w[..., 1:],
                 Sw=Sw, S02=S[:, 0:3:2], S0c0=S[:, 0, :, 0], S1=S[:, 1], S1c0=S[:, 1, :, 0], S2=S[:, 2],
                 S2c0=S[:, 2, :, 0], S3=S[:, 3], S4=S[:, 4], c=c, c1=c[..., 1:], cf=c.view(float),
-                P=P, Pu=P[:, 0], Pw=P[:, 1], Pom=P[:, 2], P3=P[:, 3], P4=P[:, 4], r=np.empty((B, n, npx)),
-                H=H, H0=H[:, 0], H1=H[:, 1], H2=H[:, 2], Ht=Ht, F0=F[:, 0], F1=F[:, 1], F2=F[:, 2],
+                P=P, r=np.empty((B, n, npx)), H=H, Ht=Ht, F0=F[:, 0], F1=F[:, 1], F2=F[:, 2],
                 F0c0=F[:, 0, :, 0], Nt0=Nt[:, 0], Nt0f=Nt[:, 0].view(float), Nt0c0=Nt[:, 0, :, 0], Nt1=Nt[:, 1],
-                q=q, Qt=Q[:, :q].transpose(1, 0, 4, 2, 3))
+                q=q, Qt=Q[:, :q].transpose(1, 0, 4, 2, 3),
+                shares=split_range(n, threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D)))
         return v
 
     _CHUNK = 8
@@ -456,12 +457,7 @@ class RBCPlant(SpectralPlant):
         if not self._dynamic:  # T becomes M x = [lap w, theta] ([U, Theta] at k = 0), in place
             np.multiply(k2, v.w, out=v.c)
             np.subtract(v.D2w1, v.c1, out=v.w1)
-        self.fourier.to_physical_into(v.Sw, v.P)
-        np.multiply(v.Pw, v.Pom, out=v.H0)  # -H_x
-        np.multiply(v.Pu, v.Pom, out=v.H1)  # H_z
-        np.multiply(v.Pu, v.P3, out=v.H2)
-        np.add(v.H2, np.multiply(v.Pw, v.P4, out=v.r), out=v.H2)  # -H_theta
-        self.fourier.to_spectral_into(v.H, v.Ht)  # F: (B, 3, n, m), z-first
+        run_parts(self._products_2d, [(v, l0, l1) for l0, l1 in v.shares])  # F: (B, 3, n, m), z-first
         np.multiply(ikx, v.F0, out=v.c)
         np.matmul(self.cheb.D, v.cf, out=v.Nt0f)
         np.subtract(v.Nt0, np.multiply(k2, v.F1, out=v.c), out=v.Nt0)
@@ -471,6 +467,26 @@ class RBCPlant(SpectralPlant):
             out = np.empty((v.q, B, m, 2 * n), dtype=complex)
         np.copyto(out.reshape(v.q, B, m, 2, n), v.Qt)
         return out[0], (None if self._dynamic else out[1]), v.D2w
+
+    def _products_2d(self, v, l0, l1):
+        """The padded transforms, products and transforms back of the 2D term on the levels
+        ``l0:l1`` (each level's rows are independent: the same values whatever the split)."""
+        f, z = self.fourier, slice(l0, l1)
+        P, H = v.P[:, :, z], v.H[:, :, z]
+        f.to_physical_into(v.Sw[:, :, z], P)
+        np.multiply(P[:, 1], P[:, 2], out=H[:, 0])  # -H_x = w omega_y
+        np.multiply(P[:, 0], P[:, 2], out=H[:, 1])  # H_z = u omega_y
+        np.multiply(P[:, 0], P[:, 3], out=H[:, 2])
+        np.add(H[:, 2], np.multiply(P[:, 1], P[:, 4], out=v.r[:, z]), out=H[:, 2])  # -H_theta
+        f.to_spectral_into(H, v.Ht[:, :, z])
+
+    THREAD_WORK_2D = 150_000
+    """Padded physical input values of a 2D chunk (members x 5 fields x nz x padded nx) from which
+    its transforms and products run on threads, level ranges split between them
+    (:func:`~flowenvs.core.threads.threads_for`; ``FLOWENVS_THREADS``).  On this 2-core machine
+    (2026-12-23, paired step medians two threads / one): 512 x 97 0.88, 384 x 65 0.86 and, in
+    chunks of 8 members, 192 x 49 0.82 and 128 x 65 0.92 (work 187 000 to 564 000); 256 x 49
+    alone (94 000) 1.07-1.15, a loss."""
 
     _CHUNK_3D = 2
     _LEVELS_3D = None  # wall-normal levels per block of the 3D products (None: LevelProducts picks)
