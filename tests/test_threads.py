@@ -112,6 +112,6 @@ def test_threaded_2d_convection_products_are_the_single_thread_ones_bit_for_bit(
             X[:, 1:] += 1e-2 * np.random.default_rng(batch).standard_normal(X[:, 1:].shape)
             pl.reset(X=X)
             pl.step(None, nsteps=4)
-            out.append((pl._buf[batch].shares, pl.X.copy()))
+            out.append((pl._buf[batch].levels, pl.X.copy()))
         assert out[0][0] == [(0, 17)] and out[1][0] == [(0, 8), (8, 17)]
         assert np.abs(out[0][1] - X).max() > 1e-4 and np.array_equal(out[0][1], out[1][1])

@@ -417,8 +417,9 @@ class RBCPlant(SpectralPlant):
                 S2c0=S[:, 2, :, 0], S3=S[:, 3], S4=S[:, 4], c=c, c1=c[..., 1:], cf=c.view(float),
                 P=P, r=np.empty((B, n, npx)), H=H, Ht=Ht, F0=F[:, 0], F1=F[:, 1], F2=F[:, 2],
                 F0c0=F[:, 0, :, 0], Nt0=Nt[:, 0], Nt0f=Nt[:, 0].view(float), Nt0c0=Nt[:, 0, :, 0], Nt1=Nt[:, 1],
-                q=q, Qt=Q[:, :q].transpose(1, 0, 4, 2, 3),
-                shares=split_range(n, threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D)))
+                q=q, Qt=Q[:, :q].transpose(1, 0, 4, 2, 3))
+            v.levels = split_range(n, threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D))
+            v.shares = [(self._level_views(v, l0, l1),) for l0, l1 in v.levels]
         return v
 
     _CHUNK = 8
@@ -457,7 +458,7 @@ class RBCPlant(SpectralPlant):
         if not self._dynamic:  # T becomes M x = [lap w, theta] ([U, Theta] at k = 0), in place
             np.multiply(k2, v.w, out=v.c)
             np.subtract(v.D2w1, v.c1, out=v.w1)
-        run_parts(self._products_2d, [(v, l0, l1) for l0, l1 in v.shares])  # F: (B, 3, n, m), z-first
+        run_parts(self._products_2d, v.shares)  # F: (B, 3, n, m), z-first
         np.multiply(ikx, v.F0, out=v.c)
         np.matmul(self.cheb.D, v.cf, out=v.Nt0f)
         np.subtract(v.Nt0, np.multiply(k2, v.F1, out=v.c), out=v.Nt0)
@@ -468,17 +469,26 @@ class RBCPlant(SpectralPlant):
         np.copyto(out.reshape(v.q, B, m, 2, n), v.Qt)
         return out[0], (None if self._dynamic else out[1]), v.D2w
 
-    def _products_2d(self, v, l0, l1):
-        """The padded transforms, products and transforms back of the 2D term on the levels
-        ``l0:l1`` (each level's rows are independent: the same values whatever the split)."""
-        f, z = self.fourier, slice(l0, l1)
+    @staticmethod
+    def _level_views(v, l0, l1):
+        """The views of the work arrays that :meth:`_products_2d` uses on the levels ``l0:l1``
+        (made once per buffer: a step only fills them)."""
+        z = slice(l0, l1)
         P, H = v.P[:, :, z], v.H[:, :, z]
-        f.to_physical_into(v.Sw[:, :, z], P)
-        np.multiply(P[:, 1], P[:, 2], out=H[:, 0])  # -H_x = w omega_y
-        np.multiply(P[:, 0], P[:, 2], out=H[:, 1])  # H_z = u omega_y
-        np.multiply(P[:, 0], P[:, 3], out=H[:, 2])
-        np.add(H[:, 2], np.multiply(P[:, 1], P[:, 4], out=v.r[:, z]), out=H[:, 2])  # -H_theta
-        f.to_spectral_into(H, v.Ht[:, :, z])
+        return (v.Sw[:, :, z], P, v.Ht[:, :, z], v.r[:, z], H) + tuple(P[:, i] for i in range(5)) \
+            + tuple(H[:, i] for i in range(3))
+
+    def _products_2d(self, views):
+        """The padded transforms, products and transforms back of the 2D term on one range of
+        levels (:meth:`_level_views`; each level's rows are independent: the same values
+        whatever the split)."""
+        Sw, P, Ht, r, H, Pu, Pw, Pom, P3, P4, H0, H1, H2 = views
+        self.fourier.to_physical_into(Sw, P)
+        np.multiply(Pw, Pom, out=H0)  # -H_x
+        np.multiply(Pu, Pom, out=H1)  # H_z
+        np.multiply(Pu, P3, out=H2)
+        np.add(H2, np.multiply(Pw, P4, out=r), out=H2)  # -H_theta
+        self.fourier.to_spectral_into(H, Ht)
 
     THREAD_WORK_2D = 150_000
     """Padded physical input values of a 2D chunk (members x 5 fields x nz x padded nx) from which
