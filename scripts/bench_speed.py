@@ -114,6 +114,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     global CLOCK
     CLOCK = time.process_time if args.clock == "process" else time.perf_counter
+    if args.clock == "process" and os.environ.get("FLOWENVS_THREADS", "auto") != "1":
+        print("note: the process clock adds up the CPU time of every thread: rows of grids that step on "
+              "threads (2D from 384 x 65, or 128 x 65 at N = 8; 3D from 48 x 48 x 49) are not wall times "
+              "(FLOWENVS_THREADS=1 for single-thread rows, --clock wall for threaded ones)")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
