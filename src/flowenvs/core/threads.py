@@ -106,12 +106,9 @@ def matmul_columns(A, X, out, parts: int):
     could change them."""
     ncols = X.shape[-1]
     main = ncols - ncols % COLUMN_ALIGN
-    groups = [[r] for r in split_range(main, parts, COLUMN_ALIGN)] if main else []
+    groups = [[r] for r in split_range(main, parts, COLUMN_ALIGN)] or [[]]  # ([] when main is 0)
     if main < ncols:
-        if groups:
-            groups[-1].append((main, ncols))
-        else:
-            groups = [[(0, ncols)]]
+        groups[-1].append((main, ncols))
     if groups == [[(0, ncols)]]:
         return np.matmul(A, X, out=out)
 
