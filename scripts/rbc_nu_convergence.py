@@ -24,6 +24,10 @@ Usage (outputs under /work/runs/issue10/convergence unless --out):
         --start-npz /work/runs/issue10/validation/ra1e+06_pr0.71_partial_start.npz
     python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 70 --seed-ra 1e5 --transient 25 \
         --out /work/runs/issue10/conv_pr071 --validation /work/runs/issue10/empty
+    python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 70 --grids preset \
+        --out /work/runs/issue10/conv_dev071 --validation /work/runs/issue10/empty &
+    python scripts/rbc_nu_convergence.py --ra 1e6 --pr 0.71 --t-avg 70 --grids fine \
+        --out /work/runs/issue10/conv_dev071 --validation /work/runs/issue10/empty    # side by side
     python scripts/rbc_nu_convergence.py --table --skip 0 --block 2
     python scripts/rbc_nu_convergence.py --table     # prints and writes convergence_table.md
 
@@ -65,13 +69,17 @@ def fine_grid(nx, nz, factor):
     return nxf, nzf
 
 
-def run_row(Ra, Pr, t_avg, factor, out, val, sample, log, start_npz=None):
+def run_row(Ra, Pr, t_avg, factor, out, val, sample, log, start_npz=None, grids="both"):
+    """Run the preset grid's record (unless there) and the finer grid's; ``grids`` ``"preset"`` or
+    ``"fine"`` runs only that one (two processes can then run the pair side by side)."""
     p = preset_params(Ra, Pr)
     base = Path(val) / f"{case_name(Ra, Pr)}_flowenvs.json"
-    if not base.exists():
+    if not base.exists() and grids != "fine":
         base = Path(out) / f"{case_name(Ra, Pr)}_flowenvs.json"
         if not base.exists() or json.loads(base.read_text())["t"][-1] < t_avg - 1e-6:
             run_case(Ra, Pr, t_avg, sample, out, start_npz=start_npz, log=log)
+    if grids == "preset":
+        return
     nxf, nzf = fine_grid(p.nx, p.nz, factor)
     tag = f"fine{nxf}x{nzf}"
     run_case(Ra, Pr, t_avg, sample, out, nx=nxf, nz=nzf, tag=tag, start_npz=start_npz, log=log)
@@ -168,6 +176,8 @@ def main(argv=None):
     ap.add_argument("--sample", type=float, default=0.1)
     ap.add_argument("--skip", type=float, default=20.0)
     ap.add_argument("--block", type=float, default=20.0)
+    ap.add_argument("--grids", choices=("both", "preset", "fine"), default="both",
+                    help="run only the preset grid's record or only the finer grid's (say, in two processes)")
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--out", default=str(DEFAULT_OUT))
     ap.add_argument("--validation", default=str(DEFAULT_VAL))
@@ -182,7 +192,8 @@ def main(argv=None):
         start = args.start_npz
         if args.seed_ra is not None:
             start = transient_start(Ra, args.pr, args.seed_ra, args.transient, args.out, args.sample, log)
-        run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log, start_npz=start)
+        run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log, start_npz=start,
+                grids=args.grids)
     if args.table or not args.ra:
         table(args.out, args.validation, args.skip, args.block)
     return 0

@@ -268,6 +268,46 @@ def test_interrupted_spinup_resumes_bit_for_bit(cache, monkeypatch):
     assert np.array_equal(d2.X, ref.X) and not ck.exists()
 
 
+def test_shipped_state_comes_before_the_cache_and_is_checked(cache, monkeypatch, tmp_path):
+    """A developed state shipped with the package (a file named like the cache entry, in
+    SHIPPED_DIR) is returned without a spin-up and before the cache; one that records other
+    parameters is reported and not used; ``cache=False`` spins up whatever is shipped."""
+    import shutil
+
+    ship = tmp_path / "shipped"
+    ship.mkdir()
+    monkeypatch.setattr(rbcdev, "SHIPPED_DIR", ship)
+    p = RBCParams(**TINY)
+    d = developed_state(p, 0.04, seed=3, progress=False)  # built into the (test) cache
+    X0 = d.X.copy()
+    spec = rbc._state_spec(p, 0.04, 3, 1e-3)
+    assert rbcdev.shipped_path(spec) == ship / d.path.name
+    shutil.move(d.path, ship / d.path.name)  # "shipped", not cached
+    monkeypatch.setattr(rbcdev, "_DEVELOPED", {})
+    real = rbcdev._spin_up
+    monkeypatch.setattr(rbcdev, "_spin_up", lambda *a, **k: pytest.fail("spin-up although shipped"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d2 = developed_state(p, 0.04, seed=3, progress=False)
+    assert d2.path == ship / d.path.name and np.array_equal(d2.X, X0) and d2.nusselt_mean == d.nusselt_mean
+    assert not list(cache.glob("rbc-developed-*"))  # nothing copied into the cache
+    # another seed is not shipped: a spin-up
+    monkeypatch.setattr(rbcdev, "_spin_up", real)
+    assert developed_state(p, 0.04, seed=4, progress=False).path.parent == cache
+    # cache=False: a spin-up, not the shipped file
+    calls = []
+    monkeypatch.setattr(rbcdev, "_spin_up", lambda *a, **k: calls.append(1) or real(*a, **k))
+    monkeypatch.setattr(rbcdev, "_DEVELOPED", {})
+    assert np.array_equal(developed_state(p, 0.04, seed=3, cache=False, progress=False).X, X0) and calls
+    # a shipped file recording other parameters under that name: reported, then the cache / a spin-up
+    monkeypatch.setattr(rbcdev, "_DEVELOPED", {})
+    rbc.save_npz_entry(ship / d.path.name, {**spec, "Ra": 6e4}, dict(nusselt_mean=9.0, nusselt_std=0.0, tails={}),
+                       X=np.zeros_like(X0), times=np.zeros(2), nusselt=np.zeros(2))
+    with pytest.warns(RuntimeWarning, match="stale entry.*looking in the user's cache instead"):
+        d3 = developed_state(p, 0.04, seed=3, progress=False)
+    assert np.array_equal(d3.X, X0) and d3.path.parent == cache and d3.nusselt_mean != 9.0
+
+
 def test_rbc_state_file_round_trip_3d(tmp_path):
     """A 3D convection plant written to disk and read back continues bit for bit (its
     params hold tuples, which the file keeps as lists); another grid is refused."""

@@ -44,10 +44,11 @@ def cache_path(kind: str, spec: dict, suffix: str = ".npz", create: bool = True)
     return cache_dir(create) / (cache_key(kind, spec) + suffix)
 
 
-def load_npz_entry(path, spec: dict, arrays: tuple) -> dict | None:
+def load_npz_entry(path, spec: dict, arrays: tuple, instead: str = "rebuilding it") -> dict | None:
     """Read a cache entry written by :func:`save_npz_entry`; ``None`` if absent.  A file that
     does not load, lacks an array, records another spec or holds non-finite values is
-    reported (``RuntimeWarning``) and treated as absent, so the caller rebuilds it."""
+    reported (``RuntimeWarning``, ending with ``instead``: what the caller does then) and
+    treated as absent, so the caller rebuilds it."""
     import warnings
 
     import numpy as np
@@ -70,7 +71,7 @@ def load_npz_entry(path, spec: dict, arrays: tuple) -> dict | None:
         got["meta"] = meta
         return got
     except Exception as e:  # noqa: BLE001  (any unreadable entry is rebuilt, never used)
-        warnings.warn(f"flowenvs cache entry {path} is unusable ({e}); rebuilding it", RuntimeWarning, stacklevel=3)
+        warnings.warn(f"flowenvs cache entry {path} is unusable ({e}); {instead}", RuntimeWarning, stacklevel=3)
         return None
 
 

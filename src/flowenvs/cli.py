@@ -239,8 +239,12 @@ def _cmd_prepare(args) -> int:
 
         t0 = time.perf_counter()
         path = prepare(args.env_id, progress=not args.quiet, **kwargs)
+        from .physics.rbc_developed import SHIPPED_DIR
+
         if path is None:
             print(f"{args.env_id}: its initial state needs nothing built ahead")
+        elif path.parent == SHIPPED_DIR:
+            print(f"the initial state of {args.env_id} is shipped with the package, nothing to build: {path}")
         else:
             print(f"initial state of {args.env_id} ready in {time.perf_counter() - t0:.0f} s: {path}")
         return 0

@@ -30,6 +30,7 @@ __all__ = [
     "initial_rolls",
     "cached_rolls",
     "developed_start",
+    "env_config",
     "prepare",
 ]
 
@@ -162,6 +163,20 @@ def developed_start(cfg: RBCSuppressConfig, Ra: float | None = None, Pr: float |
     return developed_state(p, cfg.spinup_time, cfg.spinup_seed, progress=progress)
 
 
+def env_config(env_id: str, **config_kw) -> RBCSuppressConfig:
+    """The configuration ``gym.make(env_id, **config_kw)`` would have (without making the env);
+    ``ValueError`` if ``env_id`` is not a convection env."""
+    import gymnasium as gym
+
+    spec = gym.spec(env_id)
+    ep = spec.entry_point
+    cls = ep if not isinstance(ep, str) else getattr(__import__(ep.split(":")[0], fromlist=["_"]), ep.split(":")[1])
+    config_class = getattr(cls, "config_class", None)
+    if config_class is None or not issubclass(config_class, RBCSuppressConfig):
+        raise ValueError(f"prepare: {env_id} is not a convection env (RBCSuppress-v0, RBCSuppress3D-v0, ...)")
+    return config_class(**{**dict(spec.kwargs), **config_kw})
+
+
 def prepare(env_id: str, progress: bool = True, **config_kw):
     """Build the initial state of ``env_id`` with ``config_kw`` ahead of use and return the
     path of its cache file (``flowenvs prepare``).
@@ -172,15 +187,7 @@ def prepare(env_id: str, progress: bool = True, **config_kw):
     build (``"modes"``, or no rolls below onset) returns ``None``.  ``config_kw`` are the
     env's keyword arguments.
     """
-    import gymnasium as gym
-
-    spec = gym.spec(env_id)
-    ep = spec.entry_point
-    cls = ep if not isinstance(ep, str) else getattr(__import__(ep.split(":")[0], fromlist=["_"]), ep.split(":")[1])
-    config_class = getattr(cls, "config_class", None)
-    if config_class is None or not issubclass(config_class, RBCSuppressConfig):
-        raise ValueError(f"prepare: {env_id} is not a convection env (RBCSuppress-v0, RBCSuppress3D-v0, ...)")
-    cfg = config_class(**{**dict(spec.kwargs), **config_kw})
+    cfg = env_config(env_id, **config_kw)
     rnd = dict(cfg.randomize)
     Ra = rnd["Ra"][0] if "Ra" in rnd else None
     Pr = rnd["Pr"][0] if "Pr" in rnd else None

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -13,8 +14,8 @@ from ..cache import load_npz_entry, save_npz_entry
 from .rbc import RBCParams, RBCPlant
 from .rbc_presets import check_rayleigh, free_fall_time, spectral_tails
 
-__all__ = ["CHECKPOINT_WALL_S", "DEVELOPED_VERSION", "DevelopedState", "default_spinup_time", "developed_state",
-           "spinup_checkpoint"]
+__all__ = ["CHECKPOINT_WALL_S", "DEVELOPED_VERSION", "SHIPPED_DIR", "DevelopedState", "default_spinup_time",
+           "developed_state", "shipped_path", "spinup_checkpoint"]
 
 
 DEVELOPED_VERSION = 1
@@ -23,6 +24,12 @@ bumps this and old cache entries are rebuilt."""
 
 CHECKPOINT_WALL_S = 120.0
 """Wall-clock seconds between the checkpoints of a spin-up that builds a cache entry."""
+
+SHIPPED_DIR = Path(__file__).resolve().parent.parent / "data"
+"""Where the package keeps the developed states it ships: the spin-ups too long for a first
+use (the Ra 1e6 presets at Pr 7 and 0.71, 15 to 60 minutes on a laptop), each in the format
+and under the name of its cache entry (:func:`shipped_path`).  Written by
+``scripts/ship_rbc_states.py``; docs/convection-presets.md ("Shipped developed states")."""
 
 
 def default_spinup_time(Ra: float, Pr: float) -> float:
@@ -55,6 +62,14 @@ class DevelopedState:
 _DEVELOPED: dict = {}
 
 
+def shipped_path(spec: dict) -> Path:
+    """The file a shipped developed state of ``spec`` (:func:`_state_spec`) would have (it may
+    not exist): the cache entry's name, in :data:`SHIPPED_DIR`."""
+    from ..cache import cache_key
+
+    return SHIPPED_DIR / (cache_key("rbc-developed", spec) + ".npz")
+
+
 def _state_spec(params: RBCParams, t_spin: float, seed: int, amplitude: float) -> dict:
     """Every parameter that changes a developed state (the cache key and its check)."""
     p = params
@@ -84,7 +99,9 @@ def developed_state(
     With ``cache=True`` the result is stored in the user's cache directory
     (:mod:`flowenvs.cache`, kind ``rbc-developed``, keyed by every parameter that changes
     the state, :data:`DEVELOPED_VERSION` included) and read back later; a corrupt or stale
-    entry is detected and rebuilt.  While it builds, the spin-up is checkpointed beside the
+    entry is detected and rebuilt.  Before the cache, the states shipped with the package are
+    looked up (:data:`SHIPPED_DIR`, the same key and checks): where one exists for these very
+    parameters it is returned, with no spin-up (``cache=False`` always spins up).  While it builds, the spin-up is checkpointed beside the
     entry (``<key>.partial.npz``, every :data:`CHECKPOINT_WALL_S` seconds of wall time,
     :mod:`flowenvs.physics.state_io`), so an interrupted build resumes where it stopped and
     ends bit for bit where an uninterrupted one would; the checkpoint is removed when the
@@ -103,18 +120,20 @@ def developed_state(
     key = tuple(sorted((k, str(v)) for k, v in spec.items()))
     if key in _DEVELOPED:
         return _DEVELOPED[key]
-    path = cache_path("rbc-developed", spec, create=False) if cache else None
     arrays = ("X", "times", "nusselt") + (("Y",) if p.ndim == 3 else ())
-    got = load_npz_entry(path, spec, arrays) if cache else None
-    if got is not None:
-        m = got["meta"]
-        st = DevelopedState(
-            params=p, t_spin=t_spin, seed=int(seed), X=got["X"], Y=got.get("Y"),
-            nusselt_mean=float(m["nusselt_mean"]), nusselt_std=float(m["nusselt_std"]),
-            times=got["times"], nusselt=got["nusselt"], tails=dict(m["tails"]), path=path,
-        )
-        _DEVELOPED[key] = st
-        return st
+    if cache:
+        for path, instead in ((shipped_path(spec), "looking in the user's cache instead"),
+                              (cache_path("rbc-developed", spec, create=False), "rebuilding it")):
+            got = load_npz_entry(path, spec, arrays, instead)
+            if got is not None:
+                m = got["meta"]
+                st = DevelopedState(
+                    params=p, t_spin=t_spin, seed=int(seed), X=got["X"], Y=got.get("Y"),
+                    nusselt_mean=float(m["nusselt_mean"]), nusselt_std=float(m["nusselt_std"]),
+                    times=got["times"], nusselt=got["nusselt"], tails=dict(m["tails"]), path=path,
+                )
+                _DEVELOPED[key] = st
+                return st
     ckpt = None
     if cache:
         try:
