@@ -27,8 +27,8 @@ CHECKPOINT_WALL_S = 120.0
 
 SHIPPED_DIR = Path(__file__).resolve().parent.parent / "data"
 """Where the package keeps the developed states it ships: the spin-ups too long for a first
-use (the Ra 1e6 presets at Pr 7 and 0.71, 15 to 60 minutes on a laptop), each in the format
-and under the name of its cache entry (:func:`shipped_path`).  Written by
+use (the Ra 1e6 presets at Pr 7 and 0.71: 20 and about 60 minutes on a 2-core machine), each
+in the format and under the name of its cache entry (:func:`shipped_path`).  Written by
 ``scripts/ship_rbc_states.py``; docs/convection-presets.md ("Shipped developed states")."""
 
 
@@ -99,15 +99,15 @@ def developed_state(
     With ``cache=True`` the result is stored in the user's cache directory
     (:mod:`flowenvs.cache`, kind ``rbc-developed``, keyed by every parameter that changes
     the state, :data:`DEVELOPED_VERSION` included) and read back later; a corrupt or stale
-    entry is detected and rebuilt.  Before the cache, the states shipped with the package are
-    looked up (:data:`SHIPPED_DIR`, the same key and checks): where one exists for these very
-    parameters it is returned, with no spin-up (``cache=False`` always spins up).  While it builds, the spin-up is checkpointed beside the
-    entry (``<key>.partial.npz``, every :data:`CHECKPOINT_WALL_S` seconds of wall time,
-    :mod:`flowenvs.physics.state_io`), so an interrupted build resumes where it stopped and
-    ends bit for bit where an uninterrupted one would; the checkpoint is removed when the
-    entry is written.  ``progress``: a tqdm bar while building.  A spin-up that diverges
-    raises ``RuntimeError`` naming the parameters and grid, and writes no entry (and keeps
-    no checkpoint).
+    entry is detected and rebuilt.  Before the cache, the states shipped with the package
+    are looked up (:data:`SHIPPED_DIR`, the same key and checks): where one exists for these
+    very parameters it is returned, with no spin-up (``cache=False`` always spins up).
+    While it builds, the spin-up is checkpointed beside the entry (``<key>.partial.npz``,
+    every :data:`CHECKPOINT_WALL_S` seconds of wall time, :mod:`flowenvs.physics.state_io`),
+    so an interrupted build resumes where it stopped and ends bit for bit where an
+    uninterrupted one would; the checkpoint is removed when the entry is written.
+    ``progress``: a tqdm bar while building.  A spin-up that diverges raises ``RuntimeError``
+    naming the parameters and grid, and writes no entry (and keeps no checkpoint).
     """
     from ..cache import cache_path
 
