@@ -69,20 +69,22 @@ def fine_grid(nx, nz, factor):
     return nxf, nzf
 
 
-def run_row(Ra, Pr, t_avg, factor, out, val, sample, log, start_npz=None, grids="both"):
+def run_row(Ra, Pr, t_avg, factor, out, val, sample, log, start_npz=None, grids="both", resume=False):
     """Run the preset grid's record (unless there) and the finer grid's; ``grids`` ``"preset"`` or
-    ``"fine"`` runs only that one (two processes can then run the pair side by side)."""
+    ``"fine"`` runs only that one (two processes can then run the pair side by side); ``resume``
+    continues a record from its checkpoint (``run_case``: the state, not the multistep history,
+    which restarts with the scheme's start-up step)."""
     p = preset_params(Ra, Pr)
     base = Path(val) / f"{case_name(Ra, Pr)}_flowenvs.json"
     if not base.exists() and grids != "fine":
         base = Path(out) / f"{case_name(Ra, Pr)}_flowenvs.json"
         if not base.exists() or json.loads(base.read_text())["t"][-1] < t_avg - 1e-6:
-            run_case(Ra, Pr, t_avg, sample, out, start_npz=start_npz, log=log)
+            run_case(Ra, Pr, t_avg, sample, out, start_npz=start_npz, log=log, resume=resume)
     if grids == "preset":
         return
     nxf, nzf = fine_grid(p.nx, p.nz, factor)
     tag = f"fine{nxf}x{nzf}"
-    run_case(Ra, Pr, t_avg, sample, out, nx=nxf, nz=nzf, tag=tag, start_npz=start_npz, log=log)
+    run_case(Ra, Pr, t_avg, sample, out, nx=nxf, nz=nzf, tag=tag, start_npz=start_npz, log=log, resume=resume)
 
 
 def transient_start(Ra, Pr, seed_ra, t_transient, out, sample, log):
@@ -178,6 +180,8 @@ def main(argv=None):
     ap.add_argument("--block", type=float, default=20.0)
     ap.add_argument("--grids", choices=("both", "preset", "fine"), default="both",
                     help="run only the preset grid's record or only the finer grid's (say, in two processes)")
+    ap.add_argument("--resume", action="store_true",
+                    help="continue a record from its checkpoint (the multistep history restarts)")
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--out", default=str(DEFAULT_OUT))
     ap.add_argument("--validation", default=str(DEFAULT_VAL))
@@ -193,7 +197,7 @@ def main(argv=None):
         if args.seed_ra is not None:
             start = transient_start(Ra, args.pr, args.seed_ra, args.transient, args.out, args.sample, log)
         run_row(Ra, args.pr, args.t_avg, args.factor, args.out, args.validation, args.sample, log, start_npz=start,
-                grids=args.grids)
+                grids=args.grids, resume=args.resume)
     if args.table or not args.ra:
         table(args.out, args.validation, args.skip, args.block)
     return 0
