@@ -173,13 +173,14 @@ def env_config(env_id: str, **config_kw) -> RBCSuppressConfig:
     cls = ep if not isinstance(ep, str) else getattr(__import__(ep.split(":")[0], fromlist=["_"]), ep.split(":")[1])
     config_class = getattr(cls, "config_class", None)
     if config_class is None or not issubclass(config_class, RBCSuppressConfig):
-        raise ValueError(f"prepare: {env_id} is not a convection env (RBCSuppress-v0, RBCSuppress3D-v0, ...)")
+        raise ValueError(f"{env_id} is not a convection env (RBCSuppress-v0, RBCSuppress3D-v0, ...)")
     return config_class(**{**dict(spec.kwargs), **config_kw})
 
 
 def prepare(env_id: str, progress: bool = True, **config_kw):
     """Build the initial state of ``env_id`` with ``config_kw`` ahead of use and return the
-    path of its cache file (``flowenvs prepare``).
+    path of its cache file, or of the file shipped with the package where there is one
+    (``flowenvs prepare``).
 
     For a developed start (``initial_state="developed"``, the default above
     :data:`~flowenvs.envs.rbc_config.RA_ROLLS_MAX`) this runs (or finds) the spin-up; for a
