@@ -72,8 +72,8 @@ def fine_grid(nx, nz, factor):
 def run_row(Ra, Pr, t_avg, factor, out, val, sample, log, start_npz=None, grids="both", resume=False):
     """Run the preset grid's record (unless there) and the finer grid's; ``grids`` ``"preset"`` or
     ``"fine"`` runs only that one (two processes can then run the pair side by side); ``resume``
-    continues a record from its checkpoint (``run_case``: the state, not the multistep history,
-    which restarts with the scheme's start-up step)."""
+    continues a record from its checkpoint (``run_case``: bit for bit, the multistep history
+    included)."""
     p = preset_params(Ra, Pr)
     base = Path(val) / f"{case_name(Ra, Pr)}_flowenvs.json"
     if not base.exists() and grids != "fine":
@@ -181,7 +181,7 @@ def main(argv=None):
     ap.add_argument("--grids", choices=("both", "preset", "fine"), default="both",
                     help="run only the preset grid's record or only the finer grid's (say, in two processes)")
     ap.add_argument("--resume", action="store_true",
-                    help="continue a record from its checkpoint (the multistep history restarts)")
+                    help="continue a record from its checkpoint (bit for bit)")
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--out", default=str(DEFAULT_OUT))
     ap.add_argument("--validation", default=str(DEFAULT_VAL))

@@ -30,9 +30,10 @@ Where the env's 150 t_ff spin-up does not fit in one sitting, ``partial --ra RA 
 writes ``<case>_partial_start.npz`` from the spin-up's checkpoint in the cache (the state
 where it stopped); ``run --start-npz`` and ``dedalus_rbc.py --start`` then both start there.
 
-``run`` checkpoints (``<case>_flowenvs_ckpt.npz``) and resumes with ``--resume``.  The
-multistep history is not checkpointed: a resumed run restarts SBDF2 from one state, as
-``RBCPlant.reset`` does.
+``run`` checkpoints (``<case>_flowenvs_ckpt.npz``: the state, the record so far and the
+multistep history) and resumes with ``--resume``, bit for bit where the uninterrupted run would
+be.  (Checkpoints written before 2026-12-23 hold no history: a run resumed from one restarts
+SBDF2 from one state, as ``RBCPlant.reset`` does.)
 """
 
 from __future__ import annotations
@@ -186,13 +187,18 @@ def run_case(Ra, Pr, t_avg, sample, out, nx=None, nz=None, dt=None, tag="", resu
     ke.append(float(plant.kinetic_energy()[0]))
     ckpt = out / f"{name}_flowenvs_ckpt.npz"
     done = 0
+    cfl_max = 0.0
     if resume and ckpt.exists():
-        z = np.load(ckpt, allow_pickle=False)
-        plant.reset(z["X"][None])
-        ts, nl, nu_u, ke = (list(z[a]) for a in ("t", "nu_lower", "nu_upper", "ke"))
+        with np.load(ckpt, allow_pickle=False) as z:
+            plant.reset(z["X"][None])
+            ts, nl, nu_u, ke = (list(z[a]) for a in ("t", "nu_lower", "nu_upper", "ke"))
+            if "plant_t" in z.files:  # the multistep history too: the run goes on bit for bit
+                state = plant.get_state()
+                state.update({k: z[k] for k in z.files if k.startswith("stepper/")}, t=z["plant_t"])
+                plant.set_state(state)
+                cfl_max = float(z["cfl_max"])
         done = len(ts) - 1
         log(f"[{name}] resumed at t = {ts[-1]:.2f} t_ff ({done} samples)")
-    cfl_max = 0.0
     last_ckpt = time.time()
     t_run0 = time.time()
     for i in range(done, n_samples):
@@ -211,8 +217,9 @@ def run_case(Ra, Pr, t_avg, sample, out, nx=None, nz=None, dt=None, tag="", resu
             ke.append(ke[-1])
         if time.time() - last_ckpt > ckpt_every or i == n_samples - 1:
             tmp = ckpt.with_name(ckpt.stem + ".tmp.npz")  # atomic: a run killed mid-write keeps the old one
+            hist = {"stepper/" + k: v for k, v in plant.stepper.history_state().items()}
             np.savez(tmp, X=plant.X[0], t=np.array(ts), nu_lower=np.array(nl), nu_upper=np.array(nu_u),
-                     ke=np.array(ke))
+                     ke=np.array(ke), plant_t=plant.t, cfl_max=np.array(cfl_max), **hist)
             tmp.replace(ckpt)
             last_ckpt = time.time()
             nu = 0.5 * (np.array(nl) + np.array(nu_u))

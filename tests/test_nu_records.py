@@ -62,3 +62,39 @@ def test_convergence_table_reads_a_pr_row(tmp_path):
     assert row["pointwise"]["first_departure"] is None
     assert "Pr 0.71" in (tmp_path / "convergence_table.md").read_text()
     assert (tmp_path / "convergence_nu.png").stat().st_size > 10_000  # the figure of the pair
+
+
+def test_run_case_resumes_bit_for_bit(tmp_path, monkeypatch):
+    """A run_case record stopped part-way (a killed job) and resumed from its checkpoint ends on
+    exactly the record of an uninterrupted run: the checkpoint holds the multistep history."""
+    from flowenvs.physics.rbc import RBCPlant
+
+    p = val.preset_params(5e4, 7.0, 32, 17, 5e-5)
+    plant = RBCPlant(p)
+    rng = np.random.default_rng(0)
+    X = np.zeros_like(plant.X)
+    X[0, 1:, p.nz + 1 : -1] = 1e-2 * rng.standard_normal((plant.n_modes - 1, p.nz - 2))
+    plant.reset(X)
+    plant.step(None, 20)
+    start = tmp_path / "start.npz"
+    val.export_start(plant, start, dict(Ra=5e4, Pr=7.0, nx=32, nz=17, dt=5e-5, source="test"))
+    quiet = dict(log=lambda s: None, ckpt_every=0.0, start_npz=start, nx=32, nz=17, dt=5e-5)
+    ref = val.run_case(5e4, 7.0, 2.0, 0.05, tmp_path / "a", **quiet)
+    real, calls = RBCPlant.step, []
+
+    def stop_at(self, *a, **k):
+        calls.append(1)
+        if len(calls) == 17:
+            raise KeyboardInterrupt
+        return real(self, *a, **k)
+
+    monkeypatch.setattr(RBCPlant, "step", stop_at)
+    with pytest.raises(KeyboardInterrupt):
+        val.run_case(5e4, 7.0, 2.0, 0.05, tmp_path / "b", **quiet)
+    monkeypatch.setattr(RBCPlant, "step", real)
+    with np.load(tmp_path / "b" / "ra5e+04_pr7_flowenvs_ckpt.npz") as z:
+        assert len(z["t"]) == 17 and any(k.startswith("stepper/") for k in z.files)
+    got = val.run_case(5e4, 7.0, 2.0, 0.05, tmp_path / "b", resume=True, **quiet)
+    assert len(got["t"]) == len(ref["t"]) > 17
+    assert got["nu"] == ref["nu"] and got["ke"] == ref["ke"] and got["cfl_max"] == ref["cfl_max"]
+    assert abs(ref["nu"][-1] - ref["nu"][0]) > 1e-6  # the record moves: the comparison means something
