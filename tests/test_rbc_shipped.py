@@ -1,6 +1,7 @@
 """The developed states shipped with the package (issue 10): the Ra 1e6 presets' starts, whose
-spin-ups take 15 to 60 minutes (scripts/ship_rbc_states.py writes them).  That the lookup comes
-before the cache and refuses a file of other parameters is tested in test_rbc_range.py."""
+spin-ups took 21 (Pr 7) and 56 minutes (Pr 0.71) here (scripts/ship_rbc_states.py writes
+them).  That the lookup comes before the cache and refuses a file of other parameters is
+tested in test_rbc_range.py."""
 
 from __future__ import annotations
 
