@@ -63,38 +63,35 @@ def list_shipped(out=print):
 def ship(env_id: str, kw: dict, max_bytes: int, log=print) -> Path:
     """Build (or find) the developed start of ``gym.make(env_id, **kw)``, check it and copy it
     into :data:`~flowenvs.physics.rbc_developed.SHIPPED_DIR`; returns the shipped file."""
-    from flowenvs.cache import load_npz_entry, save_npz_entry
+    from flowenvs.cache import save_npz_entry
     from flowenvs.envs.rbc_states import developed_start, env_config
     from flowenvs.physics.rbc import RBCPlant
-    from flowenvs.physics.rbc_developed import SHIPPED_DIR, _state_spec, shipped_path
+    from flowenvs.physics.rbc_developed import SHIPPED_DIR, shipped_path
     from flowenvs.physics.rbc_presets import TAIL_MAX
 
     t0 = time.perf_counter()
     cfg = env_config(env_id, **kw)
     if cfg.initial_state != "developed":
         raise SystemExit(f"{env_id} {kw}: its start is {cfg.initial_state!r}, not a developed state (nothing to ship)")
-    st = developed_start(cfg)  # the spin-up, with a progress bar, unless cached or shipped
-    spec = _state_spec(st.params, st.t_spin, st.seed, 1.0e-3)
-    target = shipped_path(spec)
+    st = developed_start(cfg)  # the spin-up, with a progress bar, unless cached or shipped (checked there)
+    with np.load(st.path, allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+    target = shipped_path(meta["spec"])  # the entry's own name: developed_state found it by that key
     if Path(st.path).resolve() == target.resolve():
         log(f"already shipped: {target}")
         return target
-    arrays = ("X", "times", "nusselt") + (("Y",) if st.params.ndim == 3 else ())
-    got = load_npz_entry(st.path, spec, arrays)
-    if got is None:
-        raise SystemExit(f"the entry {st.path} does not load for {env_id} {kw}")
-    meta = got["meta"]
-    if max(meta["tails"].values()) >= TAIL_MAX:
-        raise SystemExit(f"{st.path}: spectral tails {meta['tails']} fail the resolution measure (< {TAIL_MAX:g})")
+    if max(st.tails.values()) >= TAIL_MAX:
+        raise SystemExit(f"{st.path}: spectral tails {st.tails} fail the resolution measure (< {TAIL_MAX:g})")
     plant = RBCPlant(st.params)
-    plant.reset(got["X"][None], None if got.get("Y") is None else got["Y"][None])
+    plant.reset(st.X[None], None if st.Y is None else st.Y[None])
     nu = float(plant.nusselt()[0].mean())
-    if abs(nu - got["nusselt"][-1]) > 1e-10 * abs(nu):
-        raise SystemExit(f"{st.path}: the Nu of its state ({nu!r}) is not the record's last ({got['nusselt'][-1]!r})")
-    extra = dict(nusselt_mean=meta["nusselt_mean"], nusselt_std=meta["nusselt_std"], tails=meta["tails"],
+    if abs(nu - st.nusselt[-1]) > 1e-10 * abs(nu):
+        raise SystemExit(f"{st.path}: the Nu of its state ({nu!r}) is not the record's last ({st.nusselt[-1]!r})")
+    arrays = dict(X=st.X, times=st.times, nusselt=st.nusselt, **({} if st.Y is None else dict(Y=st.Y)))
+    extra = dict(nusselt_mean=st.nusselt_mean, nusselt_std=st.nusselt_std, tails=st.tails,
                  shipped=dict(built_by=meta.get("flowenvs"), cpu=cpu_name(), date=time.strftime("%Y-%m-%d")))
     SHIPPED_DIR.mkdir(parents=True, exist_ok=True)
-    save_npz_entry(target, spec, extra, **{k: got[k] for k in arrays})
+    save_npz_entry(target, meta["spec"], extra, **arrays)
     size = target.stat().st_size
     if size > max_bytes:
         target.unlink()

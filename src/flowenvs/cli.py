@@ -236,11 +236,10 @@ def _cmd_prepare(args) -> int:
     if args.env_id in gym.registry and str(gym.spec(args.env_id).entry_point).startswith("flowenvs.envs.rbc:"):
         # convection: rolls or a developed state from a cached spin-up (flowenvs.envs.rbc.prepare)
         from .envs.rbc import prepare
+        from .physics.rbc_developed import SHIPPED_DIR
 
         t0 = time.perf_counter()
         path = prepare(args.env_id, progress=not args.quiet, **kwargs)
-        from .physics.rbc_developed import SHIPPED_DIR
-
         if path is None:
             print(f"{args.env_id}: its initial state needs nothing built ahead")
         elif path.parent == SHIPPED_DIR:
