@@ -33,6 +33,13 @@ long the two stay together pointwise).  ``--factors none`` runs the preset alone
 had the same Ra, Pr, dt, sampling and start (a digest of the developed state) and reached
 ``--t-end`` (the last command above then only reads; without it the preset runs again, about 5
 minutes per 10 t_ff at Ra 1e5).  The file keeps every grid's longest record.
+
+Each grid's run writes a checkpoint ``<out>/grid3d_ra<Ra>_<grid>_ckpt.npz`` (its state with the
+multistep history, its record, its CPU time) every 5 minutes and at the end; ``--resume`` goes on
+from it when it holds the same run, so a long window can be stopped, or carried further with a
+larger ``--t-end``, and ends on the uninterrupted record bit for bit::
+
+    python scripts/rbc_grid_3d.py --factors 1.5 --t-end 300 --resume
 """
 
 from __future__ import annotations
@@ -107,19 +114,57 @@ def saved_record(saved, name, t_end, sample):
     return t[keep], np.array(r["nu"])[keep], r["cpu_per_step"], r["tails_end"]
 
 
-def run(plant, X, Y, t_end, sample, tff):
+def run(plant, X, Y, t_end, sample, tff, ckpt=None, key=None, resume=False, every=300.0, log=print):
+    """Run ``plant`` from ``(X, Y)`` for ``t_end`` free-fall times without control, sampling the
+    wall-mean Nu every ``sample``; returns ``(t, Nu, CPU s per step)``.
+
+    With ``ckpt`` (a path), the plant's state (its multistep history included), the record so
+    far and the CPU time spent are written there every ``every`` s of wall time and at the end
+    (:func:`flowenvs.physics.state_io.save_state`).  With ``resume`` too, a run whose checkpoint
+    holds the same ``key`` (:func:`run_key`) and plant parameters goes on from it: an interrupted run, or the
+    same run carried to a later ``t_end``, gives the record of the uninterrupted run bit for
+    bit.  A checkpoint of another run, or one beyond ``t_end``, is not used (and says why).
+    """
+    from flowenvs.physics.state_io import StateMismatch, load_state, save_state
+
     plant.reset(X[None], Y[None])
     k = max(1, int(round(sample * tff / plant.params.dt)))
     n = int(math.ceil(t_end * tff / (k * plant.params.dt)))
     t, nu = [0.0], [float(plant.nusselt()[0].mean())]
+    cpu_before = 0.0
+    if ckpt is not None and resume and Path(ckpt).exists():
+        try:
+            meta, arrays = load_state(ckpt, plant)
+            if meta.get("key") != key or meta.get("k") != k:
+                raise StateMismatch("another start, Ra, Pr, dt or sampling")
+            if len(arrays["t"]) - 1 > n:
+                raise StateMismatch(f"it reaches {arrays['t'][-1]:.1f} t_ff, beyond --t-end (--reuse cuts records)")
+            t, nu, cpu_before = list(arrays["t"]), list(arrays["nu"]), float(meta["cpu_s"])
+            log(f"  {ckpt}: resumed at {t[-1]:.2f} t_ff", flush=True)
+        except StateMismatch as e:
+            plant.reset(X[None], Y[None])
+            log(f"  {ckpt} not used: {e}", flush=True)
+    done = len(t) - 1
     c0 = time.process_time()
-    for _ in range(n):
+    last = time.time()
+
+    def save():
+        save_state(ckpt, plant, arrays=dict(t=np.array(t), nu=np.array(nu)), key=key, k=k,
+                   cpu_s=cpu_before + time.process_time() - c0)
+
+    for i in range(done, n):
         plant.step(nsteps=k)
         t.append(float(np.ravel(plant.t)[0]) / tff)
         nu.append(float(plant.nusselt()[0].mean()))
+        if ckpt is not None and (time.time() - last > every or i == n - 1):
+            if not plant.is_finite().all():
+                break
+            save()
+            last = time.time()
+            log(f"  t = {t[-1]:.1f} / {t_end:g} t_ff, Nu {nu[-1]:.4f}", flush=True)
     if not plant.is_finite().all():
         raise RuntimeError(f"the run on {plant.params.nx} x {plant.params.ny} diverged")
-    return np.array(t), np.array(nu), (time.process_time() - c0) / (n * k)
+    return np.array(t), np.array(nu), (cpu_before + time.process_time() - c0) / max(1, n * k)
 
 
 def main(argv=None):
@@ -137,6 +182,10 @@ def main(argv=None):
                     help="take a grid's record from <out>/grid3d_ra<Ra>.json where it was run before from the same "
                          "start with the same Ra, Pr, dt and sampling to at least --t-end (cut to --t-end), instead "
                          "of running it again")
+    ap.add_argument("--resume", action="store_true",
+                    help="go on from each grid's checkpoint <out>/grid3d_ra<Ra>_<grid>_ckpt.npz (written every 5 "
+                         "minutes and at the end) where it holds the same run: an interrupted run, or one carried "
+                         "to a later --t-end, ends on the uninterrupted run's record bit for bit")
     a = ap.parse_args(argv)
 
     import gymnasium as gym
@@ -167,7 +216,8 @@ def main(argv=None):
         if got is not None:
             print(f"  {name}: the saved record, to {got[0][-1]:.1f} t_ff", flush=True)
             return got
-        return run(plant, X, Y, a.t_end, a.sample, tff) + (spectral_tails(plant),)
+        ckpt = out / f"grid3d_ra{a.ra:.0e}_{name}_ckpt.npz"
+        return run(plant, X, Y, a.t_end, a.sample, tff, ckpt=ckpt, key=key, resume=a.resume) + (spectral_tails(plant),)
 
     if a.export:
         export_start(base, d.X, d.Y, a.export, dict(Ra=p0.Ra, Pr=p0.Pr, nx=p0.nx, ny=p0.ny, nz=p0.nz, dt=p0.dt,

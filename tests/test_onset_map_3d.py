@@ -144,3 +144,45 @@ def test_grid_study_reuses_a_saved_record_only_from_the_same_run(tmp_path, capsy
     assert g.load_saved(path, g.run_key(p, sample, X, Y2)) == {}
     assert g.load_saved(path, g.run_key(p, 0.25, X, Y)) == {}
     assert "nothing reused" in capsys.readouterr().out
+
+
+def test_grid_study_resumes_from_its_checkpoint_bit_for_bit(tmp_path):
+    """scripts/rbc_grid_3d.py --resume: a run stopped after 1.5 t_ff (its checkpoint) and carried on
+    to 3 t_ff gives the uninterrupted 3 t_ff record exactly (the multistep history is in the
+    checkpoint: restarting SBDF2 there changes the record); a checkpoint of another start is not used."""
+    from flowenvs.physics.rbc import RBCParams, RBCPlant, free_fall_time
+
+    g = load_script("scripts/rbc_grid_3d.py")
+    p = RBCParams(Ra=3000.0, nx=8, ny=6, alpha_y=1.0, nz=9, dt=1e-3)
+    plant = RBCPlant(p)
+    rng = np.random.default_rng(3)
+    X = 1e-2 * (rng.standard_normal(plant.X.shape[1:]) + 0j)
+    Y = 1e-2 * (rng.standard_normal(plant.Y.shape[1:]) + 0j)
+    for j in (plant.cheb.lower, plant.cheb.upper):
+        X[:, j] = X[:, plant.nz + j] = 0.0
+    tff = free_fall_time(p.Ra, p.Pr)
+    sample = 0.25
+    key = g.run_key(p, sample, X, Y)
+    t, nu, _ = g.run(RBCPlant(p), X, Y, 3.0, sample, tff)
+    ck = tmp_path / "ckpt.npz"
+    msgs = []
+    t1, nu1, _ = g.run(RBCPlant(p), X, Y, 1.5, sample, tff, ckpt=ck, key=key, log=lambda *a, **k: msgs.append(a[0]))
+    assert ck.exists() and len(t1) < len(t)
+    t2, nu2, _ = g.run(RBCPlant(p), X, Y, 3.0, sample, tff, ckpt=ck, key=key, resume=True,
+                       log=lambda *a, **k: msgs.append(a[0]))
+    assert any(f"resumed at {t1[-1]:.2f} t_ff" in m for m in msgs)
+    assert abs(nu[-1] - nu[len(t1) - 1]) > 1e-9  # the record still moves after the stop
+    np.testing.assert_array_equal(t2, t)
+    np.testing.assert_array_equal(nu2, nu)
+    # the same stop with the multistep history dropped: the record differs after it
+    restarted = RBCPlant(p)
+    restarted.reset(X[None], Y[None])
+    restarted.step(nsteps=int(round(sample * tff / p.dt)) * (len(t1) - 1))
+    restarted.stepper.reset_history()
+    restarted.step(nsteps=int(round(sample * tff / p.dt)))
+    assert float(restarted.nusselt()[0].mean()) != nu[len(t1)]
+    # a checkpoint of another start starts afresh
+    msgs.clear()
+    t3, nu3, _ = g.run(RBCPlant(p), 2 * X, 2 * Y, 1.5, sample, tff, ckpt=ck, key=g.run_key(p, sample, 2 * X, 2 * Y),
+                       resume=True, log=lambda *a, **k: msgs.append(a[0]))
+    assert any("not used: another start" in m for m in msgs) and t3[0] == 0.0 and len(t3) == len(t1)
