@@ -108,22 +108,31 @@ def test_grid_study_exports_the_start_for_dedalus(tmp_path):
     assert np.abs(walls).max() < 1e-12
 
 
+def _small_3d_start(seed):
+    """Params of a small 3D box just above onset and a random state of it (zero at the walls)."""
+    from flowenvs.physics.rbc import RBCParams, RBCPlant
+
+    p = RBCParams(Ra=3000.0, nx=8, ny=6, alpha_y=1.0, nz=9, dt=1e-3)
+    plant = RBCPlant(p)
+    rng = np.random.default_rng(seed)
+    X = 1e-2 * (rng.standard_normal(plant.X.shape[1:]) + 0j)
+    Y = 1e-2 * (rng.standard_normal(plant.Y.shape[1:]) + 0j)
+    for j in (plant.cheb.lower, plant.cheb.upper):
+        X[:, j] = X[:, plant.nz + j] = 0.0
+    return p, X, Y
+
+
 def test_grid_study_reuses_a_saved_record_only_from_the_same_run(tmp_path, capsys):
     """scripts/rbc_grid_3d.py --reuse: a record saved from a longer run, cut to a shorter
     window, is the new run of that window bit for bit (the same start, dt and sampling); a
     record of another start or sampling is not reused, nor one too short."""
     import json
 
-    from flowenvs.physics.rbc import RBCParams, RBCPlant, free_fall_time
+    from flowenvs.physics.rbc import RBCPlant, free_fall_time
 
     g = load_script("scripts/rbc_grid_3d.py")
-    p = RBCParams(Ra=3000.0, nx=8, ny=6, alpha_y=1.0, nz=9, dt=1e-3)
+    p, X, Y = _small_3d_start(seed=2)
     plant = RBCPlant(p)
-    rng = np.random.default_rng(2)
-    X = 1e-2 * (rng.standard_normal(plant.X.shape[1:]) + 0j)
-    Y = 1e-2 * (rng.standard_normal(plant.Y.shape[1:]) + 0j)
-    for j in (plant.cheb.lower, plant.cheb.upper):
-        X[:, j] = X[:, plant.nz + j] = 0.0
     tff = free_fall_time(p.Ra, p.Pr)
     sample = 0.5
     t, nu, cpu = g.run(plant, X, Y, 3.0, sample, tff)
@@ -150,16 +159,10 @@ def test_grid_study_resumes_from_its_checkpoint_bit_for_bit(tmp_path):
     """scripts/rbc_grid_3d.py --resume: a run stopped after 1.5 t_ff (its checkpoint) and carried on
     to 3 t_ff gives the uninterrupted 3 t_ff record exactly (the multistep history is in the
     checkpoint: restarting SBDF2 there changes the record); a checkpoint of another start is not used."""
-    from flowenvs.physics.rbc import RBCParams, RBCPlant, free_fall_time
+    from flowenvs.physics.rbc import RBCPlant, free_fall_time
 
     g = load_script("scripts/rbc_grid_3d.py")
-    p = RBCParams(Ra=3000.0, nx=8, ny=6, alpha_y=1.0, nz=9, dt=1e-3)
-    plant = RBCPlant(p)
-    rng = np.random.default_rng(3)
-    X = 1e-2 * (rng.standard_normal(plant.X.shape[1:]) + 0j)
-    Y = 1e-2 * (rng.standard_normal(plant.Y.shape[1:]) + 0j)
-    for j in (plant.cheb.lower, plant.cheb.upper):
-        X[:, j] = X[:, plant.nz + j] = 0.0
+    p, X, Y = _small_3d_start(seed=3)
     tff = free_fall_time(p.Ra, p.Pr)
     sample = 0.25
     key = g.run_key(p, sample, X, Y)
