@@ -284,12 +284,22 @@ def test_lqg_suppresses_rolls_3d_coarse():
 
 
 @pytest.mark.expensive
-def test_plain_lqg_without_decay_rate_2d(env2d):
-    """The textbook design (decay_rate = 0) suppresses too, but only just: |Nu - 1| < 1e-3
-    from t = 0.43 (the nearly neutral k = 9 and the k = 1 modes are slow)."""
-    agent = LQGController.from_env(env2d, decay_rate=0.0)
-    t, dnu, info = _episode(env2d, agent)
-    assert _suppressed_by(t, dnu) <= 0.5
+def test_plain_lqg_without_decay_rate_2d():
+    """The textbook design (decay_rate = 0) suppresses the unshifted rolls, but only just:
+    |Nu - 1| < 1e-3 from t = 0.434 (the nearly neutral k = 9 and the k = 1 modes are slow).
+    From the roll phases that seeds 0-7 draw (the default start) it saturates and fails at
+    seven of them (found: Nu - 1 at the end 5.6e-3 to 1.1; seed 7 suppressed by t = 0.472),
+    where the default design (decay_rate 20) suppresses all eight by t = 0.27-0.31
+    (docs/linear-models.md, "LQG design")."""
+    env = gym.make("RBCSuppress-v0", random_phase=False)
+    agent = LQGController.from_env(env, decay_rate=0.0)
+    t, dnu, info = _episode(env, agent)
+    env.close()
+    assert 0.4 < _suppressed_by(t, dnu) <= 0.5
+    env = gym.make("RBCSuppress-v0")  # the roll phase seed 0 draws
+    t, dnu, info = _episode(env, agent, seed=0)
+    env.close()
+    assert _suppressed_by(t, dnu) == np.inf and dnu[-1] > 0.1
 
 
 def test_cli_runs_lqg(tmp_path):
