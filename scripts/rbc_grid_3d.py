@@ -32,7 +32,9 @@ long the two stay together pointwise).  ``--factors none`` runs the preset alone
 ``--reuse`` takes each grid's record from ``<out>/grid3d_ra<Ra>.json`` when an earlier run there
 had the same Ra, Pr, dt, sampling and start (a digest of the developed state) and reached
 ``--t-end`` (the last command above then only reads; without it the preset runs again, about 5
-minutes per 10 t_ff at Ra 1e5).  The file keeps every grid's longest record.
+minutes per 10 t_ff at Ra 1e5).  The file keeps every grid's longest record.  ``--reuse`` also
+takes a grid's record from its checkpoint (below) when that reached ``--t-end``: a window
+shorter than the runs, after the fact.
 
 Each grid's run writes a checkpoint ``<out>/grid3d_ra<Ra>_<grid>_ckpt.npz`` (its state with the
 multistep history, its record, its CPU time) every 5 minutes and at the end; ``--resume`` goes on
@@ -103,15 +105,43 @@ def load_saved(path, key) -> dict:
     return old["records"]
 
 
-def saved_record(saved, name, t_end, sample):
+def cut_record(t, t_end):
+    """How many entries of the record times ``t`` (evenly spaced from 0) a run to ``t_end``
+    writes (:func:`run` samples until it reaches ``t_end``); None if ``t`` stops before that."""
+    n = 1 + int(math.ceil(t_end / (t[1] - t[0]) - 1e-9))
+    return n if len(t) >= n else None
+
+
+def saved_record(saved, name, t_end):
     """``(t, Nu, CPU s per step, tails at the end of the saved run)`` of grid ``name`` cut to
-    ``t_end``, if the saved records hold it up to at least ``t_end``; else None."""
+    the samples of a run to ``t_end``, if the saved records hold them; else None."""
     r = saved.get(name)
-    if r is None or r["t"][-1] < t_end - 1e-9:
+    n = None if r is None else cut_record(r["t"], t_end)
+    if n is None:
         return None
-    t = np.array(r["t"])
-    keep = t <= t_end + 0.5 * sample
-    return t[keep], np.array(r["nu"])[keep], r["cpu_per_step"], r["tails_end"]
+    return np.array(r["t"][:n]), np.array(r["nu"][:n]), r["cpu_per_step"], r["tails_end"]
+
+
+def checkpoint_record(ckpt, plant, key, t_end):
+    """``(t, Nu, CPU s per step, tails)`` from the checkpoint ``ckpt`` of a :func:`run` with the
+    same ``key`` and plant parameters that reached at least ``t_end``: its record cut to the
+    samples of a run to ``t_end`` (:func:`cut_record`), with the spectral tails of the checkpoint's state,
+    at the checkpoint's own end (``tails["t_ff"]``); else None.  Loads that state into ``plant``."""
+    from flowenvs.physics.rbc import spectral_tails
+    from flowenvs.physics.state_io import StateMismatch, load_state
+
+    if not Path(ckpt).exists():
+        return None
+    try:
+        meta, arrays = load_state(ckpt, plant)
+    except StateMismatch:
+        return None
+    t = np.asarray(arrays["t"])
+    n = cut_record(t, t_end) if meta.get("key") == key else None
+    if n is None:
+        return None
+    cpu = float(meta["cpu_s"]) / ((len(t) - 1) * int(meta["k"]))
+    return t[:n], np.asarray(arrays["nu"])[:n], cpu, dict(spectral_tails(plant), t_ff=float(t[-1]))
 
 
 def run(plant, X, Y, t_end, sample, tff, ckpt=None, key=None, resume=False, every=300.0, log=print):
@@ -179,9 +209,9 @@ def main(argv=None):
     ap.add_argument("--skip", type=float, default=5.0, help="free-fall times left out of the means (--dedalus)")
     ap.add_argument("--block", type=float, default=5.0, help="block length for the standard errors (--dedalus)")
     ap.add_argument("--reuse", action="store_true",
-                    help="take a grid's record from <out>/grid3d_ra<Ra>.json where it was run before from the same "
-                         "start with the same Ra, Pr, dt and sampling to at least --t-end (cut to --t-end), instead "
-                         "of running it again")
+                    help="take a grid's record from <out>/grid3d_ra<Ra>.json, or from its checkpoint, where it was "
+                         "run before from the same start with the same Ra, Pr, dt and sampling to at least --t-end "
+                         "(cut to --t-end), instead of running it again")
     ap.add_argument("--resume", action="store_true",
                     help="go on from each grid's checkpoint <out>/grid3d_ra<Ra>_<grid>_ckpt.npz (written every 5 "
                          "minutes and at the end) where it holds the same run: an interrupted run, or one carried "
@@ -211,12 +241,17 @@ def main(argv=None):
 
     def record(plant, X, Y, name):
         """``(t, Nu, CPU s per step, spectral tails at the end)`` of one grid: its saved record
-        (``--reuse``) or a new run."""
-        got = saved_record(saved, name, a.t_end, a.sample)
+        or the record of its checkpoint (``--reuse``), or a new run."""
+        got = saved_record(saved, name, a.t_end)
         if got is not None:
             print(f"  {name}: the saved record, to {got[0][-1]:.1f} t_ff", flush=True)
             return got
         ckpt = out / f"grid3d_ra{a.ra:.0e}_{name}_ckpt.npz"
+        got = checkpoint_record(ckpt, plant, key, a.t_end) if a.reuse else None
+        if got is not None:
+            print(f"  {name}: the record of its checkpoint, to {got[0][-1]:.1f} t_ff (tails at its end, "
+                  f"{got[3]['t_ff']:.1f} t_ff)", flush=True)
+            return got
         return run(plant, X, Y, a.t_end, a.sample, tff, ckpt=ckpt, key=key, resume=a.resume) + (spectral_tails(plant),)
 
     if a.export:

@@ -141,13 +141,13 @@ def test_grid_study_reuses_a_saved_record_only_from_the_same_run(tmp_path, capsy
     path.write_text(json.dumps(dict(key=key, records={"8x6x9": dict(t=t.tolist(), nu=nu.tolist(), cpu_per_step=cpu,
                                                                     tails_end={"fourier": 0.0})})))
     saved = g.load_saved(path, key)
-    got = g.saved_record(saved, "8x6x9", 1.5, sample)
+    got = g.saved_record(saved, "8x6x9", 1.5)
     t2, nu2, _ = g.run(RBCPlant(p), X, Y, 1.5, sample, tff)
     assert t2[-1] >= 1.5 and len(t2) < len(t) and abs(nu2[-1] - 1.0) > 1e-6  # a shorter window, not still
     np.testing.assert_array_equal(got[0], t2)
     np.testing.assert_array_equal(got[1], nu2)
-    assert g.saved_record(saved, "8x6x9", 4.0, sample) is None  # too short
-    assert g.saved_record(saved, "12x8x9", 1.5, sample) is None  # another grid
+    assert g.saved_record(saved, "8x6x9", 4.0) is None  # too short
+    assert g.saved_record(saved, "12x8x9", 1.5) is None  # another grid
     Y2 = Y.copy()
     Y2[1, 3] += 1e-12
     assert g.load_saved(path, g.run_key(p, sample, X, Y2)) == {}
@@ -177,6 +177,12 @@ def test_grid_study_resumes_from_its_checkpoint_bit_for_bit(tmp_path):
     assert abs(nu[-1] - nu[len(t1) - 1]) > 1e-9  # the record still moves after the stop
     np.testing.assert_array_equal(t2, t)
     np.testing.assert_array_equal(nu2, nu)
+    # --reuse: the record of the 3 t_ff checkpoint cut to 1.5 t_ff is the 1.5 t_ff run's
+    got = g.checkpoint_record(ck, RBCPlant(p), key, 1.5)
+    np.testing.assert_array_equal(got[0], t1)
+    np.testing.assert_array_equal(got[1], nu1)
+    assert got[3]["t_ff"] == t[-1] and got[2] > 0
+    assert g.checkpoint_record(ck, RBCPlant(p), key, 4.0) is None  # too short
     # the same stop with the multistep history dropped: the record differs after it
     restarted = RBCPlant(p)
     restarted.reset(X[None], Y[None])
