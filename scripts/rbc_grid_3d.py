@@ -206,8 +206,9 @@ def main(argv=None):
     ap.add_argument("--out", default="/work/runs/issue10/grid3d")
     ap.add_argument("--export", default=None, help="write the start for dedalus_rbc.py --start here")
     ap.add_argument("--dedalus", default=None, help="a dedalus_rbc.py JSON (same start) to compare the preset with")
-    ap.add_argument("--skip", type=float, default=5.0, help="free-fall times left out of the means (--dedalus)")
-    ap.add_argument("--block", type=float, default=5.0, help="block length for the standard errors (--dedalus)")
+    ap.add_argument("--skip", type=float, default=5.0,
+                    help="free-fall times left out of the windowed means (each finer grid, --dedalus)")
+    ap.add_argument("--block", type=float, default=5.0, help="block length for their standard errors")
     ap.add_argument("--reuse", action="store_true",
                     help="take a grid's record from <out>/grid3d_ra<Ra>.json, or from its checkpoint, where it was "
                          "run before from the same start with the same Ra, Pr, dt and sampling to at least --t-end "
@@ -277,7 +278,7 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     kept = {k: r for k, r in saved.items() if k not in records or r["t"][-1] > records[k]["t"][-1]}
     saved_path.write_text(json.dumps(dict(Ra=p0.Ra, Pr=p0.Pr, dt=p0.dt, t_ff=tff, key=key, records={**records, **kept})))
-    marks = [m for m in (1, 2, 5, 10, 20, 50) if m <= a.t_end + 1e-9]
+    marks = [m for m in (1, 2, 5, 10, 20, 50, 100, 200, 500) if m <= a.t_end + 1e-9]
     print(f"\n| grid | Nu mean, t_ff 0-{a.t_end:g} | " + " | ".join(f"max abs(dNu) up to {m} t_ff" for m in marks)
           + " | tails at the end (x / y / z) | CPU ms per step |")
     print("|---|---|" + "---|" * len(marks) + "---|---|")
@@ -290,6 +291,11 @@ def main(argv=None):
     base_name = f"flowenvs {p0.nx} x {p0.ny} x {p0.nz}"
     pairs = [(f"Ra {p0.Ra:g}: the preset and {k.replace('x', ' x ')}", mine, r, base_name, k.replace("x", " x "))
              for k, r in list(records.items())[1:]]
+    for title, ra, rb, na, nb in pairs:  # after chaos parts the pair: the time means, with block errors
+        sa, sb, diff, err = compare(ra, rb, a.skip, a.block)
+        print(f"\n{na} against {nb}, t_ff {a.skip:g}-{sa['t1']:.1f}: {sa['mean']:.4f} +- {sa['sem']:.4f} and "
+              f"{sb['mean']:.4f} +- {sb['sem']:.4f} ({sa['n_blocks']} blocks of {a.block:g}), difference "
+              f"{100 * diff:+.4f}% +- {100 * err:.3f}%; " + pointwise_text(pointwise(ra, rb, marks=marks)))
     if a.dedalus:
         ded = json.loads(Path(a.dedalus).read_text())
         pairs.append((f"Ra {p0.Ra:g}: flowenvs and Dedalus", mine, ded, base_name,
