@@ -189,7 +189,7 @@ def test_grid_study_resumes_from_its_checkpoint_bit_for_bit(tmp_path):
     restarted.step(nsteps=int(round(sample * tff / p.dt)) * (len(t1) - 1))
     restarted.stepper.reset_history()
     restarted.step(nsteps=int(round(sample * tff / p.dt)))
-    assert float(restarted.nusselt()[0].mean()) != nu[len(t1)]
+    assert abs(float(restarted.nusselt()[0].mean()) - nu[len(t1)]) > 1e-5  # found 3.8e-5 (Nu - 1 = -2.7e-3)
     # a checkpoint of another start starts afresh
     msgs.clear()
     t3, nu3, _ = g.run(RBCPlant(p), 2 * X, 2 * Y, 1.5, sample, tff, ckpt=ck, key=g.run_key(p, sample, 2 * X, 2 * Y),
