@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from repo_scripts import load_script
+from seeded_states import theta_noise
 
 val = load_script("scripts/rbc_nu_validation.py")
 
@@ -71,10 +72,7 @@ def test_run_case_resumes_bit_for_bit(tmp_path, monkeypatch):
 
     p = val.preset_params(5e4, 7.0, 32, 17, 5e-5)
     plant = RBCPlant(p)
-    rng = np.random.default_rng(0)
-    X = np.zeros_like(plant.X)
-    X[0, 1:, p.nz + 1 : -1] = 1e-2 * rng.standard_normal((plant.n_modes - 1, p.nz - 2))
-    plant.reset(X)
+    plant.reset(theta_noise(plant, 1e-2, seed=0))
     plant.step(None, 20)
     start = tmp_path / "start.npz"
     val.export_start(plant, start, dict(Ra=5e4, Pr=7.0, nx=32, nz=17, dt=5e-5, source="test"))

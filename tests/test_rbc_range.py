@@ -32,6 +32,7 @@ from flowenvs.physics.rbc import (
     resolution_check,
     steady_rolls,
 )
+from seeded_states import theta_noise
 
 
 @pytest.fixture
@@ -162,10 +163,7 @@ def test_spectral_tails_measure():
     p.reset(X)
     t = rbc.spectral_tails(p)
     assert t["chebyshev"] < 1e-4 and t["fourier"] < 1e-12
-    rng = np.random.default_rng(0)
-    X = np.zeros_like(p.X)
-    X[0, 1:, p.nz + 1 : -1] = rng.standard_normal((p.n_modes - 1, p.nz - 2))
-    p.reset(X)
+    p.reset(theta_noise(p, 1.0, seed=0))
     t = rbc.spectral_tails(p)
     assert t["chebyshev"] > 0.1 and t["fourier"] > 0.1
 
@@ -315,10 +313,7 @@ def test_rbc_state_file_round_trip_3d(tmp_path):
 
     p = RBCParams(Ra=5e4, nx=8, ny=8, alpha_y=1.0, nz=13, dt=5e-5)
     a = RBCPlant(p)
-    rng = np.random.default_rng(1)
-    X = np.zeros_like(a.X)
-    X[0, 1:, p.nz + 1 : -1] = 1e-3 * rng.standard_normal((a.n_modes - 1, p.nz - 2))
-    a.reset(X)
+    a.reset(theta_noise(a, 1e-3, seed=1))
     a.step(None, 3)
     save_state(tmp_path / "s.npz", a)
     b = RBCPlant(p)
