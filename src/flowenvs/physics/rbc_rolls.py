@@ -211,10 +211,11 @@ def _march_rolls(Ra, Pr, alpha, nz, nx, tol, t_max, dt, progress, wall_lower, wa
             steps += check
             if bar is not None:
                 bar.update(check)
-            if not plant.is_finite().all():
+            with np.errstate(all="ignore"):  # a state near overflow has an infinite norm
+                norm = np.linalg.norm(plant.X)
+                res = np.linalg.norm(plant.X - prev) / (norm * check * dt)
+            if not (plant.is_finite().all() and np.isfinite(norm) and np.isfinite(res)):
                 raise _RollsDiverged(f"steady_rolls diverged at Ra={Ra}; try a smaller dt")
-            norm = np.linalg.norm(plant.X)
-            res = np.linalg.norm(plant.X - prev) / (norm * check * dt)
             prev = plant.X.copy()
             if norm < 1e-8 and steps * dt > 5.0:
                 raise RuntimeError(f"no convection at Ra={Ra}, alpha={alpha}: the conduction state is stable")
