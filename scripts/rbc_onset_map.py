@@ -17,7 +17,10 @@ Ra) and each controller:
 * shipped learners (``--learners``): the models under ``src/flowenvs/models/<env id>``
   run as they are (2D: trained at Ra 1e4 on 64 x 33; 3D: one shared local policy trained
   at Ra 1e4 on 16 x 16 x 25, which runs on any actuator grid; at other Ra and grids they
-  run out of their training distribution).
+  run out of their training distribution);
+* other trained models (``--model PATH``, repeatable: ``baselines/train.py`` folders, for
+  example learners trained at another Ra with ``--kw Ra=1.5e4``), labelled with the Ra of
+  their training.
 
 Reported per (Ra, controller): the final Nu - 1 (end of the episode), the time mean of
 Nu - 1 over the episode, whether the episode diverged, "held" (final Nu - 1 < 1e-3, not
@@ -39,7 +42,7 @@ perturbations, as a linear design should, rather than bringing it back from conv
 Usage::
 
     python scripts/rbc_onset_map.py [--3d] [--quick] [--ra 1e4,2e4,...] [--grid 64x33 --dt 1e-4]
-        [--episode-time T] [--gains 0.5,1,2,4] [--learners] [--out results/rbc/onset_map]
+        [--episode-time T] [--gains 0.5,1,2,4] [--learners] [--model PATH ...] [--out results/rbc/onset_map]
     python scripts/rbc_onset_map.py --from-json OUT/onset_map.json --out OUT   # tables, figure again
 
 ``--quick``: 2D: Ra 1e4, 2e4, 3e4 on 64 x 33 with dt 5e-5 and control interval 20
@@ -179,7 +182,25 @@ def controllers(env, args):
         root = Path(__file__).resolve().parents[1] / "src" / "flowenvs" / "models" / args.env
         for d in sorted(root.glob("*/model.zip")):
             out.append((f"learner {d.parent.name}", (lambda d=d: SB3Agent.load(d.parent, env=env))))
+    for path in args.model:
+        from flowenvs.controllers.sb3_agent import SB3Agent
+
+        out.append((model_label(path), (lambda path=path: SB3Agent.load(path, env=env))))
     return out
+
+
+def model_label(path) -> str:
+    """``learner <folder> (trained at Ra R)`` for a model folder of ``baselines/train.py`` (the Ra
+    from its ``config.yaml``, when there)."""
+    d = Path(path)
+    d = d.parent if d.suffix == ".zip" else d
+    try:
+        import yaml
+
+        Ra = (yaml.safe_load((d / "config.yaml").read_text()) or {}).get("env_config", {}).get("Ra")
+    except (ImportError, OSError, AttributeError):
+        Ra = None
+    return f"learner {d.name}" + (f" (trained at Ra {float(Ra):g})" if Ra is not None else "")
 
 
 def parse(argv=None):
@@ -199,6 +220,8 @@ def parse(argv=None):
     ap.add_argument("--gains", default="0.5,1,2,4,8", help="proportional gains tried; the best per Ra is reported")
     ap.add_argument("--reduced-nz", type=int, default=17, help="wall-normal nodes of the reduced LQG design model")
     ap.add_argument("--learners", action="store_true", help="also run the shipped models of the env")
+    ap.add_argument("--model", action="append", default=[], metavar="PATH",
+                    help="also run this trained model (a baselines/train.py folder; repeatable)")
     ap.add_argument("--no-linear", action="store_true", help="skip the linear stability picture per Ra")
     ap.add_argument("--seed", type=int, default=0, help="reset seed of every episode")
     ap.add_argument("--start", default=None, choices=["rolls", "developed", "modes"],

@@ -1,0 +1,28 @@
+"""The 2D controlled-onset map (scripts/rbc_onset_map.py, issue 10): a trained model given by its
+folder (``--model``) runs as a row of the map, labelled with the Ra it was trained at."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import pytest
+
+import flowenvs  # noqa: F401
+from repo_scripts import ROOT, load_script
+
+pytest.importorskip("stable_baselines3")
+
+
+def test_a_model_given_by_its_folder_is_a_row_of_the_map():
+    """The shipped PPO seed 0 (trained at Ra 1e4) through ``--model``: it brings the rolls of seed 0
+    back to conduction at Ra 1e4 (final Nu - 1 = 2.0e-8 in docs/onset-map.md)."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    path = ROOT / "src" / "flowenvs" / "models" / "RBCSuppress-v0" / "ppo-local-seed0"
+    a = onset.parse(["--ra", "1e4", "--model", str(path)])
+    env = gym.make("RBCSuppress-v0", Ra=1e4, **onset.env_kwargs(a))
+    rows = dict((name, make) for name, make in onset.controllers(env, a))
+    label = "learner ppo-local-seed0 (trained at Ra 10000)"
+    assert label in rows, list(rows)
+    r = onset.summarise(onset.episode(env, rows[label](), seed=0))
+    assert r["held"] and not r["diverged"]
+    assert r["final"] < 1e-6
+    assert r["reduction_pct"] > 80.0  # 87% in the map
