@@ -176,15 +176,13 @@ def controllers(env, args):
     nz = env.unwrapped.config.nz
     if args.reduced_nz < nz:
         out.append((f"LQG reduced (nz={args.reduced_nz})", lambda: LQGController.from_env(env, model_nz=args.reduced_nz)))
-    if args.learners:
+    if args.learners or args.model:
         from flowenvs.controllers.sb3_agent import SB3Agent
-
+    if args.learners:
         root = Path(__file__).resolve().parents[1] / "src" / "flowenvs" / "models" / args.env
         for d in sorted(root.glob("*/model.zip")):
             out.append((f"learner {d.parent.name}", (lambda d=d: SB3Agent.load(d.parent, env=env))))
     for path in args.model:
-        from flowenvs.controllers.sb3_agent import SB3Agent
-
         out.append((model_label(path), (lambda path=path: SB3Agent.load(path, env=env))))
     return out
 
