@@ -381,3 +381,34 @@ def test_double_plane_lqg_suppresses_where_single_plane_saturates():
     assert dnu[-1] > 0.5
     t, dnu = res["both"]
     assert _suppressed_by(t, dnu) <= 0.3 and abs(dnu[-1]) < 2e-9
+
+
+@pytest.mark.parametrize("env_id", ["RBCSuppress-v0", "RBCSuppress3D-v0"])
+def test_local_law_of_every_plane_suppresses_ra_1e4(env_id):
+    """theta_c = -(10 theta(0.2) + 30 theta(0.5) + 12 theta(0.8)) pointwise: the static local law
+    of the shipped learners' policy class (docs/learners.md) brings the rolls at Ra 1e4 back to
+    conduction, in 2D and 3D (found: |Nu - 1| < 1e-3 from t = 0.234 (2D) and 0.218 (3D) on, 5.2e-10
+    and 2.6e-10 at t = 0.6; the one-plane law above fails at every gain)."""
+    env = gym.make(env_id)
+    agent = ProportionalController.from_env(env, gains=(10.0, 30.0, 12.0))
+    t, dnu, info = _episode(env, agent)
+    env.close()
+    assert dnu[0] > 1.0 and not info["diverged"] and t[-1] == pytest.approx(0.6)
+    assert 0.2 < _suppressed_by(t, dnu) < 0.25
+    assert abs(dnu[-1]) < 1e-8
+
+
+def test_proportional_gains_per_plane(env2d):
+    """One gain per plane with the others zero is the one-plane law; bad gains are refused."""
+    obs, _ = env2d.reset(seed=1)
+    one = ProportionalController.from_env(env2d, gain=3.0)
+    per_plane = ProportionalController.from_env(env2d, gains=(0.0, 3.0, 0.0))
+    a1, a2 = one.predict(obs)[0], per_plane.predict(obs)[0]
+    assert np.abs(a1).max() > 0.1
+    np.testing.assert_array_equal(a1, a2)
+    with pytest.raises(ValueError, match="one per sensor plane"):
+        ProportionalController.from_env(env2d, gains=(1.0, 2.0))
+    with pytest.raises(ValueError, match="one per sensor plane"):
+        ProportionalController.from_env(env2d, gains=(1.0, np.nan, 2.0))
+    with pytest.raises(ValueError, match="not both"):
+        ProportionalController.from_env(env2d, gains=(1.0, 2.0, 3.0), z_s=0.5)
