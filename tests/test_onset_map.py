@@ -26,3 +26,20 @@ def test_a_model_given_by_its_folder_is_a_row_of_the_map():
     assert r["held"] and not r["diverged"]
     assert r["final"] < 1e-6
     assert r["reduction_pct"] > 80.0  # 87% in the map
+
+
+def test_local_law_scan_runs_the_laws_it_lists(tmp_path):
+    """scripts/rbc_local_law_scan.py at Ra 1e4, one start: the zero law leaves the steady rolls
+    (Nu = 2.60), the law (10, 30, 12) takes them to conduction, and the one random law is the
+    first draw of its seed."""
+    import json
+
+    scan = load_script("scripts/rbc_local_law_scan.py")
+    scan.main(["--ra", "1e4", "--random", "1", "--members", "1", "--gains", "10,30,12", "--out", str(tmp_path)])
+    rec = json.loads((tmp_path / "local_laws_ra10000_rolls.json").read_text())
+    zero, law, drawn = rec["laws"]
+    assert zero["K"] == [0.0, 0.0, 0.0] and zero["held"] == 0
+    assert abs(zero["nu1_med"] - 1.598) < 1e-3
+    assert law["K"] == [10.0, 30.0, 12.0] and law["held"] == 1 and law["nu1_max"] < 1e-8
+    assert drawn["K"] == [float(k) for k in scan.draws(1, 0)[0]]
+    assert (tmp_path / "local_laws_ra10000_rolls.md").read_text().count("\n| ") == 4  # header + 3 laws
