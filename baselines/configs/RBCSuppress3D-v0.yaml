@@ -59,3 +59,26 @@ td3:
   gradient_steps: 1
   action_noise: {type: normal, sigma: 0.1}
   policy_kwargs: {net_arch: [256, 256]}
+
+# ARS (sb3-contrib) over the same shared local linear law (3 gains, no bias: LinearPolicy),
+# one member (256 agents per plant step), the 2 x 8 candidates of an update from common
+# starts (`common_starts`: the same roll phase for all of them), rewards unnormalised (ARS
+# ranks returns), observations normalised.  2e7 SB3 steps = 7.8e4 env steps = 17 updates of
+# 16 episodes, about 30 minutes (three runs on 2 cores).  Held-out returns (8 starts):
+# -219.1 +- 19.5, -33.3 +- 0.05, -53.5 +- 0.26 for training seeds 0, 1, 2 (zero -418, LQG -45,
+# the static law (10, 30, 12) -36); every seed was still improving at the end of the budget.
+# Learning rate 0.1: with 0.03 (seed 0) the gains grew about a third as fast (normalised
+# weights (-0.30, -0.68, -0.17) after the budget, return -160.6), since the law that holds
+# the rolls needs weights of about 1-1.5 from the zero start.
+ars:
+  timesteps: 20000000
+  num_envs: 1
+  multiagent: {window: 1, history: 1, local_weight: 0.0}
+  vecnormalize: {norm_obs: true, norm_reward: false}
+  common_starts: true
+  policy: LinearPolicy
+  n_delta: 8
+  n_top: 4
+  delta_std: 0.05
+  learning_rate: 0.1
+  zero_policy: true
