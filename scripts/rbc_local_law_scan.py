@@ -24,8 +24,9 @@ Usage::
     python scripts/rbc_local_law_scan.py --ra 1.5e4 [--start rolls|modes] [--random 60] [--seed 0]
         [--gains "10,30,12;2.5,8.5,2"] [--members 8] [--out results/rbc/local_laws]
 
-Cost: an episode of 300 env steps of 8 members takes about 3-4 s on 64 x 33 (Ra <= 1.5e4) on
-one core; about ten times as much on the 128 x 33 preset of 1.5e4 < Ra <= 3e4.
+Cost: a law (300 env steps of 8 members) takes about 4 s on 64 x 33 (Ra <= 1.5e4) on one core
+(62 laws at 1.5e4: 255 s beside two other jobs); the 128 x 33 preset of 1.5e4 < Ra <= 3e4 steps
+20 solver steps per env step on twice the points, against 5 (not timed).
 Writes ``local_laws_ra<Ra>_<start>.json`` and ``.md`` (the laws sorted by median return).
 """
 
