@@ -412,3 +412,17 @@ def test_proportional_gains_per_plane(env2d):
         ProportionalController.from_env(env2d, gains=(1.0, np.nan, 2.0))
     with pytest.raises(ValueError, match="not both"):
         ProportionalController.from_env(env2d, gains=(1.0, 2.0, 3.0), z_s=0.5)
+
+
+def test_command_line_gains_per_plane(env2d):
+    """``flowenvs run ... --agent proportional --gains 10,30,12`` builds the per-plane law."""
+    from flowenvs.agents import make_agent
+    from flowenvs.cli import build_parser
+
+    args = build_parser().parse_args(["run", "RBCSuppress-v0", "--agent", "proportional", "--gains", "10,30,12"])
+    assert args.gains == (10.0, 30.0, 12.0)
+    agent = make_agent("proportional", env2d, args)
+    np.testing.assert_array_equal(agent.gains, [10.0, 30.0, 12.0])
+    assert make_agent("proportional", env2d).gain == 3.0  # without --gains: the one-plane default
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["benchmark", "--gains", "10,x,12"])

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-__all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs"]
+__all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs", "parse_gains"]
 
-DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, lqg_order=8, opposition_gain=1.0)
-"""Agent options and their defaults: the proportional gain K and sensor plane, the
-states per wavenumber of the reduced-order LQG, and the opposition-control gain (1, Choi,
-Moin & Kim 1994)."""
+DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, gains=None, lqg_order=8, opposition_gain=1.0)
+"""Agent options and their defaults: the proportional gain K and sensor plane (or ``gains``,
+one per sensor plane: the static local law, which then replaces them), the states per
+wavenumber of the reduced-order LQG, and the opposition-control gain (1, Choi, Moin & Kim
+1994)."""
 
 
 def _zero(env, opts):
@@ -28,6 +29,9 @@ def _zero(env, opts):
 def _proportional(env, opts):
     from .controllers import ProportionalController
 
+    gains = getattr(opts, "gains", None)
+    if gains is not None:
+        return ProportionalController.from_env(env, gains=gains)
     return ProportionalController.from_env(env, gain=opts.gain, z_s=opts.z_s)
 
 
@@ -116,6 +120,14 @@ def parse_value(v: str):
     if v == "None":  # e.g. plane_y_plus=None
         return None
     return v
+
+
+def parse_gains(text: str) -> tuple:
+    """``"10,30,12"`` -> ``(10.0, 30.0, 12.0)`` (the ``--gains`` of the command line)."""
+    try:
+        return tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"expected comma-separated numbers, got {text!r}") from None
 
 
 def parse_kwargs(items) -> dict:
