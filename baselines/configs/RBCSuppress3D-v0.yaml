@@ -66,7 +66,8 @@ td3:
 # ranks returns), observations normalised.  2e7 SB3 steps = 7.8e4 env steps = 17 updates of
 # 16 episodes, about 30 minutes (three runs on 2 cores).  Held-out returns (8 starts):
 # -219.1 +- 19.5, -33.3 +- 0.05, -53.5 +- 0.26 for training seeds 0, 1, 2 (zero -418, LQG -45,
-# the static law (10, 30, 12) -36); every seed was still improving at the end of the budget.
+# the static law (10, 30, 12) -36); every seed was still improving at the end of the budget
+# (seed 0 with 4e7 steps: -39.8).
 # Learning rate 0.1: with 0.03 (seed 0) the gains grew about a third as fast (normalised
 # weights (-0.30, -0.68, -0.17) after the budget, return -160.6), since the law that holds
 # the rolls needs weights of about 1-1.5 from the zero start.
