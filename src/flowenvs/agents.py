@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-__all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs", "parse_gains"]
+__all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs", "parse_gains", "add_agent_options"]
 
 DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, gains=None, lqg_order=8, opposition_gain=1.0)
 """Agent options and their defaults: the proportional gain K and sensor plane (or ``gains``,
@@ -128,6 +128,20 @@ def parse_gains(text: str) -> tuple:
         return tuple(float(v) for v in text.split(","))
     except ValueError:
         raise ValueError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def add_agent_options(parser) -> None:
+    """The command-line options of the agents (those of :data:`DEFAULT_OPTIONS`), for
+    ``flowenvs run`` and ``flowenvs benchmark``."""
+    d = DEFAULT_OPTIONS
+    parser.add_argument("--gain", type=float, default=d.gain, help=f"proportional gain K (default {d.gain:g})")
+    parser.add_argument("--z-s", dest="z_s", type=float, default=d.z_s, help="sensor plane of the proportional law")
+    parser.add_argument("--gains", type=parse_gains, default=d.gains, metavar="K1,K2,...",
+                        help="one proportional gain per sensor plane (the static local law; replaces --gain, --z-s)")
+    parser.add_argument("--lqg-order", dest="lqg_order", type=int, default=d.lqg_order,
+                        help=f"states per wavenumber of the balanced-truncation lqg_reduced compensator (default {d.lqg_order})")
+    parser.add_argument("--opposition-gain", dest="opposition_gain", type=float, default=d.opposition_gain,
+                        help=f"gain of opposition control, v_w = -gain v(y_d) (default {d.opposition_gain:g})")
 
 
 def parse_kwargs(items) -> dict:

@@ -63,7 +63,7 @@ from .benchmark_episodes import (  # noqa: F401  (re-exported: public names of t
     jsonable,
     rollout,
 )
-from .agents import parse_gains
+from .agents import add_agent_options
 from .benchmark_report import benchmark_plots, benchmark_tables, series_for_plot, write_csv
 from .benchmark_robustness import ROBUSTNESS_ENVS, ROBUSTNESS_SCENARIOS, run_robustness  # noqa: F401
 
@@ -201,12 +201,7 @@ def add_parser(sub):
     b.add_argument("--model", action="append", metavar="PATH", help="trained SB3 model.zip or its folder (repeatable)")
     b.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument for every env (repeatable)")
     b.add_argument("--quick", action="store_true", help="small grids, short episodes, 2 seeds: <= 3 min")
-    b.add_argument("--gain", type=float, default=3.0, help="proportional gain K (default 3)")
-    b.add_argument("--z-s", dest="z_s", type=float, default=0.5, help="sensor plane of the proportional law")
-    b.add_argument("--gains", type=parse_gains, default=None, metavar="K1,K2,...",
-                   help="one proportional gain per sensor plane (the static local law; replaces --gain, --z-s)")
-    b.add_argument("--lqg-order", dest="lqg_order", type=int, default=8,
-                   help="states per wavenumber of the balanced-truncation lqg_reduced compensator (default 8)")
+    add_agent_options(b)
     b.add_argument("--robustness", action="store_true",
                    help="every agent at nominal and under each mismatch (actuator lag, sensor noise, sensor-plane "
                         "height error, Ra +-20%%) on RBCSuppress-v0 (or --env): robustness.md/.csv/.png")

@@ -37,7 +37,7 @@ import numpy as np  # noqa: E402
 __all__ = ["main", "make_agent", "AGENTS", "run_episode"]
 
 
-from .agents import AGENTS, make_agent, parse_gains, parse_kwargs, parse_value  # noqa: E402
+from .agents import AGENTS, add_agent_options, make_agent, parse_kwargs, parse_value  # noqa: E402
 
 _parse_value = parse_value  # deprecated alias (flowenvs 0.1); use flowenvs.agents.parse_value
 
@@ -175,22 +175,13 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("env_id")
     r.add_argument("--agent", action="append", help="agent name (repeatable); default zero and proportional")
     r.add_argument("--seed", type=int, action="append", help="seed (repeatable); default 0")
-    r.add_argument("--gain", type=float, default=3.0, help="proportional gain K (default 3)")
-    r.add_argument("--z-s", dest="z_s", type=float, default=0.5, help="sensor plane of the proportional law")
-    r.add_argument("--gains", type=parse_gains, default=None, metavar="K1,K2,...",
-                   help="one proportional gain per sensor plane (the static local law; replaces --gain, --z-s)")
-    r.add_argument("--lqg-order", dest="lqg_order", type=int, default=8,
-                   help="states per wavenumber of the balanced-truncation lqg_reduced compensator (default 8)")
-    r.add_argument("--opposition-gain", dest="opposition_gain", type=float, default=1.0,
-                   help="gain of opposition control, v_w = -gain v(y_d) (default 1)")
+    add_agent_options(r)
     r.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
     r.add_argument("--out", default="results/run", help="output folder (default results/run)")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
     from .benchmark import add_parser as _add_benchmark
 
-    b = _add_benchmark(sub)
-    b.add_argument("--opposition-gain", dest="opposition_gain", type=float, default=1.0,
-                   help="gain of opposition control, v_w = -gain v(y_d) (default 1)")
+    _add_benchmark(sub)
     pr = sub.add_parser("prepare", help="build and cache the initial states of an env (once)",
                         description="Build (with progress bars) and cache the initial states that ENV_ID needs "
                                     "(turbulent channel states for its box and grid; convection rolls or a developed "
