@@ -47,7 +47,7 @@ import numpy as np  # noqa: E402
 import flowenvs  # noqa: E402,F401
 from flowenvs.controllers import ProportionalController  # noqa: E402
 
-HELD = 1e-3
+HELD = 1e-3  # the onset map's test (scripts/rbc_onset_map.py): final Nu - 1 below it
 
 
 def draws(n: int, seed: int) -> list[np.ndarray]:
