@@ -9,7 +9,9 @@ clipped by the actuator bound: the policy class of the shipped shared-policy lea
 that class at one Ra says whether a learner of the class can do better than it did, before any
 training: if no law of the scan holds conduction, a learner of the class is not expected to.
 
-The laws: the zero law, the ``--gains`` given, then ``--random`` draws, each gain
+The laws: the zero law, with ``--design`` the law designed on the DNS's discrete linear model
+at that Ra (``ProportionalController.local_design``: the smallest largest closed-loop growth
+rate over the resolved wavenumbers), the ``--gains`` given, then ``--random`` draws, each gain
 ``s 10^u`` with ``u`` uniform in [-0.5, 2] and the sign ``s`` negative with probability 0.23
 (``sign(uniform(-0.3, 1))``), from ``numpy.random.default_rng(--seed)``.  Each law runs one
 episode from each of ``--members`` starts (reset seeds 0, 1, ...; the env's default start, or
@@ -17,12 +19,13 @@ episode from each of ``--members`` starts (reset seeds 0, 1, ...; the env's defa
 batched in one vector env on the env's preset grid and step at that Ra.
 
 Reported per law: the median return (reward ``-(Nu - 1) - 0.01 <theta_c^2>`` per env step),
-the median and largest final Nu - 1, and how many starts end held (Nu - 1 < 1e-3).
+the median and largest final Nu - 1, and how many starts end held (the onset map's test,
+``rbc_onset_map.holds``: final Nu - 1 < 1e-3, not diverged, not growing at the end).
 
 Usage::
 
     python scripts/rbc_local_law_scan.py --ra 1.5e4 [--start rolls|modes] [--random 60] [--seed 0]
-        [--gains "10,30,12;2.5,8.5,2"] [--members 8] [--out results/rbc/local_laws]
+        [--design] [--gains "10,30,12;2.5,8.5,2"] [--members 8] [--out results/rbc/local_laws]
 
 Cost: a law (300 env steps of 8 members) takes about 4 s on 64 x 33 (Ra <= 1.5e4) on one core
 (62 laws at 1.5e4: 255 s beside two other jobs); the 128 x 33 preset of 1.5e4 < Ra <= 3e4 steps
@@ -44,10 +47,13 @@ from pathlib import Path  # noqa: E402
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
+import sys  # noqa: E402
+
 import flowenvs  # noqa: E402,F401
 from flowenvs.controllers import ProportionalController  # noqa: E402
 
-HELD = 1e-3  # the onset map's test (scripts/rbc_onset_map.py): final Nu - 1 below it
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from rbc_onset_map import holds, late_growth  # noqa: E402  (the onset map's test of "held")
 
 
 def draws(n: int, seed: int) -> list[np.ndarray]:
@@ -72,14 +78,21 @@ def run_law(env, gains, members: int) -> dict:
     """One episode from each start of ``env`` (a vector env of ``members``) under the law."""
     agent = ProportionalController.from_env(env, gains=gains)
     obs, info = env.reset(seed=list(range(members)))
-    ret, done = np.zeros(members), np.zeros(members, bool)
+    ret, done, diverged = np.zeros(members), np.zeros(members, bool), np.zeros(members, bool)
+    series = []
     while not done.all():
         obs, r, term, trunc, info = env.step(agent.predict(obs)[0].astype(np.float32))
         ret += np.where(done, 0.0, r)
+        diverged |= ~done & np.asarray(term)
+        series.append(0.5 * (np.asarray(info["nu_lower"]) + np.asarray(info["nu_upper"])) - 1.0)
         done |= np.asarray(term) | np.asarray(trunc)
-    d = 0.5 * (np.asarray(info["nu_lower"]) + np.asarray(info["nu_upper"])) - 1.0
+    d = series[-1]
+    cfg = env.unwrapped.config if hasattr(env, "unwrapped") else env.config
+    growth = [late_growth(s, cfg.dt * cfg.control_interval) for s in np.array(series).T]
+    held = [holds(d[m], growth[m], cfg.episode_time, diverged[m]) for m in range(members)]
     return dict(K=[float(k) for k in gains], ret_med=float(np.median(ret)), ret=ret.tolist(),
-                nu1_med=float(np.median(d)), nu1_max=float(d.max()), nu1=d.tolist(), held=int(np.sum(d < HELD)))
+                nu1_med=float(np.median(d)), nu1_max=float(d.max()), nu1=d.tolist(), growth=growth,
+                held=int(np.sum(held)))
 
 
 def main(argv=None):
@@ -90,6 +103,8 @@ def main(argv=None):
     ap.add_argument("--random", type=int, default=60, help="random laws drawn (default 60)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the random laws")
     ap.add_argument("--gains", default=None, help='laws to try first, "K1,K2,K3;K1,K2,K3"')
+    ap.add_argument("--design", action="store_true",
+                    help="also the law designed on the linear model at this Ra (ProportionalController.local_design)")
     ap.add_argument("--members", type=int, default=8, help="starts per law (reset seeds 0 ... members - 1)")
     ap.add_argument("--out", default="results/rbc/local_laws")
     a = ap.parse_args(argv)
@@ -103,6 +118,11 @@ def main(argv=None):
     env = gym.make_vec("RBCSuppress-v0", num_envs=a.members, vectorization_mode="vector_entry_point", **kw)
     cfg = env.unwrapped.config if hasattr(env, "unwrapped") else env.config
     laws = [np.zeros(3)] + parse_gains(a.gains) + draws(a.random, a.seed)
+    if a.design:
+        law = ProportionalController.local_design(env)
+        print(f"designed law at Ra {a.ra:g}: K = {tuple(round(float(g), 2) for g in law.gains)}, "
+              f"largest linear growth rate {law.sigma_plant:.1f} per diffusion time", flush=True)
+        laws.insert(1, law.gains)
     from tqdm.auto import tqdm
 
     rows, t0 = [], time.perf_counter()

@@ -7,13 +7,18 @@ Ra) and each controller:
 
 * ``zero``: no control;
 * ``P best``: proportional feedback ``theta_c = -K theta(z = 0.5)``, the gain ``K`` of
-  ``--gains`` with the smallest final Nu - 1 at that Ra;
+  ``--gains`` that holds conduction, else with the smallest final Nu - 1, at that Ra;
 * ``LQG full``: :class:`~flowenvs.controllers.LQGController` designed at that Ra on the
   env's own discrete model (package default weights);
 * ``LQG full, scaled``: the same design with ``saturation="scale"`` (a demand beyond the
   actuator bound scales the whole wall pattern instead of clipping it pointwise);
 * ``LQG reduced``: the same with a coarser wall-normal design model (``model_nz``,
   ``--reduced-nz``, default 17);
+* ``local law, linear design``: the static local law of the shipped learners' class,
+  ``theta_c(x) = -(K1 theta(x, 0.2) + K2 theta(x, 0.5) + K3 theta(x, 0.8))``, with the gains
+  that minimise its largest closed-loop growth rate on the DNS's discrete linear model at
+  that Ra (:meth:`~flowenvs.controllers.ProportionalController.local_design`; the gains and
+  that rate are in the note column; ``--no-local-design`` skips it);
 * shipped learners (``--learners``): the models under ``src/flowenvs/models/<env id>``
   run as they are (2D: trained at Ra 1e4 on 64 x 33; 3D: one shared local policy trained
   at Ra 1e4 on 16 x 16 x 25, which runs on any actuator grid; at other Ra and grids they
@@ -23,8 +28,10 @@ Ra) and each controller:
   their training.
 
 Reported per (Ra, controller): the final Nu - 1 (end of the episode), the time mean of
-Nu - 1 over the episode, whether the episode diverged, "held" (final Nu - 1 < 1e-3, not
-diverged), the Nu reduction in percent against the start, ``100 (1 - <Nu-1> /
+Nu - 1 over the episode, whether the episode diverged, the late growth rate (of Nu - 1 over
+the last quarter of the episode, :func:`late_growth`), "held" (:func:`holds`: final Nu - 1 <
+1e-3, not diverged, and not growing: Nu - 1 not growing by more than a factor e per episode
+length at the end, so that slow growth from a small start is not called held), the Nu reduction in percent against the start, ``100 (1 - <Nu-1> /
 (Nu_0 - 1))``, the fraction of env steps whose action is at the bound |a| = 1 somewhere
 ("sat", over the whole episode and its last fifth) and the wall time of the episode.
 Per Ra, the linear picture of the box (``--no-linear`` skips it): the growing
@@ -72,7 +79,8 @@ import numpy as np  # noqa: E402
 
 import flowenvs  # noqa: E402,F401
 
-HELD = 1e-3
+HELD = 1e-3  # final Nu - 1 below it (and not growing, not diverged): conduction held
+FLOOR = 1e-10  # final Nu - 1 below it: conduction to round-off, no growth rate fitted
 SAT = 1.0 - 1e-6  # |a| at or above this: the action is at its bound
 ENVS = ("RBCSuppress-v0", "RBCSuppress3D-v0")
 DEFAULT_RA = {"RBCSuppress-v0": "1e4,1.5e4,2e4,3e4,5e4,7e4,1e5", "RBCSuppress3D-v0": "1e4,1.5e4,2e4,3e4"}
@@ -96,7 +104,8 @@ def _bar(total, desc, leave=False):
 
 
 def episode(env, agent, seed=0, desc=None):
-    """One episode; returns dict(final, mean (of Nu - 1), diverged, nu0, steps, cfl_max,
+    """One episode; returns dict(final, mean (of Nu - 1), diverged, nu0, steps, growth_late
+    (:func:`late_growth`, 1 / diffusion time), episode_time, cfl_max,
     theta_rms_end (at the last step: a divergence is CFL > 1 or theta rms > max_theta_rms),
     sat (fraction of steps with the action at its bound somewhere), sat_late (the same over
     the last fifth), wall_s)."""
@@ -129,12 +138,41 @@ def episode(env, agent, seed=0, desc=None):
     if bar is not None:
         bar.close()
     late = sats[-max(1, len(sats) // 5):]
+    cfg = env.unwrapped.config
+    dt_env = cfg.dt * cfg.control_interval
     return dict(final=float(nus[-1]), mean=float(np.mean(nus)), diverged=diverged, nu0=float(nu0), steps=n,
+                growth_late=late_growth(nus, dt_env), episode_time=float(cfg.episode_time),
                 cfl_max=cfl, theta_rms_end=float(info.get("theta_rms", np.nan)), sat=float(np.mean(sats)), sat_late=float(np.mean(late)), wall_s=time.perf_counter() - t0)
 
 
+def late_growth(nu1, dt_env: float) -> float:
+    """The exponential growth rate (1 / diffusion time) of ``nu1`` (Nu - 1 per env step, env
+    steps ``dt_env`` apart) over the last quarter of the series: the least-squares slope of
+    log(Nu - 1) on time over the points of that quarter above :data:`FLOOR`; nan where the
+    series ends at or below FLOOR or fewer than 3 of those points are above it."""
+    nu1 = np.asarray(nu1, dtype=float)
+    if nu1.size < 3 or not nu1[-1] > FLOOR:
+        return float("nan")
+    i = np.arange(nu1.size - max(3, nu1.size // 4), nu1.size)
+    i = i[nu1[i] > FLOOR]
+    if i.size < 3:
+        return float("nan")
+    return float(np.polyfit(i * dt_env, np.log(nu1[i]), 1)[0])
+
+
+def holds(final: float, growth: float, episode_time: float, diverged: bool) -> bool:
+    """The map's test of a held conduction state: the episode did not diverge, its final Nu - 1
+    is below :data:`HELD`, and Nu - 1 is not growing at the end: final Nu - 1 at or below
+    :data:`FLOOR`, or a late growth rate (:func:`late_growth`) of at most one e-fold per
+    episode length (``growth * episode_time <= 1``)."""
+    growing = final > FLOOR and np.isfinite(growth) and growth * episode_time > 1.0
+    return bool(final < HELD and not diverged and not growing)
+
+
 def summarise(res):
-    res["held"] = bool(res["final"] < HELD and not res["diverged"])
+    res["growing"] = bool(res["final"] < HELD and not res["diverged"]
+                          and not holds(res["final"], res["growth_late"], res["episode_time"], False))
+    res["held"] = holds(res["final"], res["growth_late"], res["episode_time"], res["diverged"])
     d0 = res["nu0"] - 1.0
     res["reduction_pct"] = float(100.0 * (1.0 - res["mean"] / d0)) if d0 > 1e-9 else float("nan")
     return res
@@ -173,6 +211,8 @@ def controllers(env, args):
     out.append(("P best", [(f"P K={g:g}", (lambda g=g: ProportionalController.from_env(env, gain=g))) for g in args.gains]))
     out.append(("LQG full", lambda: LQGController.from_env(env)))
     out.append(("LQG full, scaled", lambda: LQGController.from_env(env, saturation="scale")))
+    if not args.no_local_design:
+        out.append(("local law, linear design", lambda: ProportionalController.local_design(env)))
     nz = env.unwrapped.config.nz
     if args.reduced_nz < nz:
         out.append((f"LQG reduced (nz={args.reduced_nz})", lambda: LQGController.from_env(env, model_nz=args.reduced_nz)))
@@ -217,6 +257,8 @@ def parse(argv=None):
     ap.add_argument("--episode-time", type=float, default=None, help="episode length, diffusion times (default: 300 env steps)")
     ap.add_argument("--gains", default="0.5,1,2,4,8", help="proportional gains tried; the best per Ra is reported")
     ap.add_argument("--reduced-nz", type=int, default=17, help="wall-normal nodes of the reduced LQG design model")
+    ap.add_argument("--no-local-design", action="store_true",
+                    help="skip the static local law designed on the linear model (ProportionalController.local_design)")
     ap.add_argument("--learners", action="store_true", help="also run the shipped models of the env")
     ap.add_argument("--model", action="append", default=[], metavar="PATH",
                     help="also run this trained model (a baselines/train.py folder; repeatable)")
@@ -283,7 +325,7 @@ def run_ra(Ra, a, kw, results, lin):
                 wall += r["wall_s"]
                 print(f"    {sub:28s} final {r['final']:.3e} mean {r['mean']:.3e} div={r['diverged']} "
                       f"sat {r['sat']:.2f} ({r['wall_s']:.0f} s)", flush=True)
-                key = (r["diverged"], r["final"])
+                key = (r["diverged"], not r["held"], r["final"])  # held first, then the smallest final
                 if best is None or key < best[0]:
                     best = (key, sub, r)
             _, sub, r = best
@@ -300,10 +342,13 @@ def run_ra(Ra, a, kw, results, lin):
                 lqg = agent
             r = summarise(episode(env, agent, a.seed, desc=f"Ra {Ra:g} {name}"))
             r["build_s"] = design_s
+            if hasattr(agent, "sigma_plant"):  # the designed local law: its gains and linear growth rate
+                r.update(gains=[float(g) for g in agent.gains], sigma_linear=agent.sigma_plant,
+                         detail="K = (" + ", ".join(f"{g:.1f}" for g in agent.gains) + f"), linear sigma_max {agent.sigma_plant:.1f}")
         r.update(Ra=Ra, controller=name, grid=cfg.grid_text(), dt=cfg.dt, control_interval=cfg.control_interval,
                  episode_time=cfg.episode_time, start=cfg.initial_state)
         results.append(r)
-        print(f"  {name:28s} final Nu-1 {r['final']:.3e}  mean {r['mean']:.3e}  held={r['held']}  "
+        print(f"  {name:28s} final Nu-1 {r['final']:.3e}  mean {r['mean']:.3e}  growth {r['growth_late']:.2f}  held={r['held']}  "
               f"div={r['diverged']}  reduction {r['reduction_pct']:.1f}%  sat {r['sat']:.2f}/{r['sat_late']:.2f}  "
               f"{r['wall_s']:.0f} s (+{r.get('build_s', 0):.0f} s build)  {r.get('detail', '')}", flush=True)
     if lqg is not None and not a.no_linear:
@@ -339,6 +384,8 @@ def fmt(r):
     if r["held"]:
         return f"**{s}**"
     red = r["reduction_pct"] if np.isfinite(r["reduction_pct"]) else r.get("vs_zero_pct", float("nan"))
+    if r.get("growing"):
+        return s + f" (growing, {r['growth_late']:.1f} / diffusion time)"
     return s + (" (diverged)" if r["diverged"] else f" ({red:.0f}%)")
 
 
@@ -348,21 +395,22 @@ def tables(results, lin, a):
     ras = list(dict.fromkeys(r["Ra"] for r in results))
     cell = {(r["controller"], r["Ra"]): r for r in results}
     lines = [f"{a.env}, start {results[0]['start'] if results else '-'}: final / time-mean Nu - 1 "
-             "(bold: held; else the Nu reduction %, against the start, or against zero control where "
-             "the start is conduction)", "",
+             "(bold: held, below 1e-3 and not growing at the end; else the Nu reduction %, against the start, "
+             "or against zero control where the start is conduction, or the late growth rate where it grows)", "",
              "| controller | " + " | ".join(f"{R:g}" for R in ras) + " | largest Ra held |",
              "|---|" + "---|" * (len(ras) + 1)]
     for n in names:
         held = [R for R in ras if (n, R) in cell and cell[(n, R)]["held"]]
         row = " | ".join(fmt(cell[(n, R)]) if (n, R) in cell else "-" for R in ras)
         lines.append(f"| {n} | {row} | {max(held):g} |" if held else f"| {n} | {row} | none |")
-    lines += ["", "| Ra | controller | final Nu-1 | mean Nu-1 | held | diverged | Nu reduction % | vs zero % "
-              "| sat (all / last 5th) | wall s | note |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines += ["", "| Ra | controller | final Nu-1 | mean Nu-1 | late growth | held | diverged | Nu reduction % "
+              "| vs zero % | sat (all / last 5th) | wall s | note |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         wall = f"{r['wall_s']:.0f}" + (f" (+{r['build_s']:.0f} build)" if r.get("build_s", 0) >= 1 else "")
         if "wall_family_s" in r:
             wall += f" ({r['wall_family_s']:.0f} all gains)"
-        lines.append(f"| {r['Ra']:g} | {r['controller']} | {r['final']:.2e} | {r['mean']:.2e} | {r['held']} | "
+        lines.append(f"| {r['Ra']:g} | {r['controller']} | {r['final']:.2e} | {r['mean']:.2e} | "
+                     f"{r.get('growth_late', float('nan')):.2f} | {r['held']} | "
                      f"{r['diverged']} | {r['reduction_pct']:.1f} | {r['vs_zero_pct']:.1f} | {r['sat']:.2f} / {r['sat_late']:.2f} | {wall} | "
                      f"{r.get('detail', '')}{why(r)} |")
     if lin:

@@ -43,3 +43,60 @@ def test_local_law_scan_runs_the_laws_it_lists(tmp_path):
     assert law["K"] == [10.0, 30.0, 12.0] and law["held"] == 1 and law["nu1_max"] < 1e-8
     assert drawn["K"] == [float(k) for k in scan.draws(1, 0)[0]]
     assert (tmp_path / "local_laws_ra10000_rolls.md").read_text().count("\n| ") == 4  # header + 3 laws
+
+
+def test_late_growth_and_the_held_test_in_closed_form():
+    """``late_growth`` is the rate of an exponential (the last quarter only); ``holds`` calls a
+    final Nu - 1 below 1e-3 held only where it does not grow by more than e per episode."""
+    import numpy as np
+
+    onset = load_script("scripts/rbc_onset_map.py")
+    dt, t = 2e-3, 2e-3 * np.arange(1, 301)
+    grow = 1e-9 * np.exp(8.0 * t)
+    assert abs(onset.late_growth(grow, dt) - 8.0) < 1e-9
+    kink = np.where(t < 0.45, 1e-6 * np.exp(-20.0 * t), 1e-6 * np.exp(-20.0 * 0.45 + 3.0 * (t - 0.45)))
+    assert abs(onset.late_growth(kink, dt) - 3.0) < 1e-9  # only the last quarter (t > 0.45) counts
+    assert np.isnan(onset.late_growth(np.zeros(300), dt))  # conduction to round-off: no rate
+    T = t[-1]
+    assert not onset.holds(grow[-1], 8.0, T, False) and grow[-1] < onset.HELD  # small but growing
+    assert onset.holds(2.5e-7, 0.0, T, False)  # a small steady flow is held
+    assert onset.holds(2.5e-7, 0.99 / T, T, False) and not onset.holds(2.5e-7, 1.01 / T, T, False)
+    assert onset.holds(0.0, float("nan"), T, False)
+    assert not onset.holds(2e-3, -5.0, T, False) and not onset.holds(1e-5, -5.0, T, True)
+
+
+def test_slow_growth_below_the_threshold_is_not_held():
+    """The static law (10, 30, 12) at Ra 1.5e4 from small perturbations (rms theta 1e-6, 1.2
+    diffusion times): Nu - 1 ends far below 1e-3, so the old test (final value only) called it
+    held, but it grows, at twice the closed-loop growth rate of the DNS's own discrete linear
+    model (sample-and-hold over the control interval included) of the two unstable wavenumbers
+    k = 4 and 5 (Nu - 1 is quadratic in the amplitude): not held.  At Ra 1e4 every wavenumber of
+    the same loop decays and the law holds."""
+    import numpy as np
+
+    from flowenvs.controllers import ProportionalController
+    from flowenvs.linear.rbc_statespace import discrete_model
+
+    onset = load_script("scripts/rbc_onset_map.py")
+    env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-6, episode_time=1.2)
+    cfg, p = env.unwrapped.config, env.unwrapped.params
+    K = np.array([[10.0, 30.0, 12.0]])
+
+    def sigma(Ra, k):
+        m = discrete_model(Ra, p.Pr, k, nz=cfg.nz, dt=cfg.dt, scheme=p.scheme, control_interval=cfg.control_interval)
+        lam = np.abs(np.linalg.eigvals(m.A - m.B @ K @ m.C)).max()
+        return np.log(lam) / (cfg.dt * cfg.control_interval)
+
+    s15 = np.array([sigma(1.5e4, n * p.alpha_x) for n in range(1, 16)])  # the 32 actuators resolve n <= 15
+    unstable = s15[s15 > 0]
+    assert list(np.flatnonzero(s15 > 0) + 1) == [4, 5]
+    agent = ProportionalController.from_env(env, gains=(10.0, 30.0, 12.0))
+    for seed in (0, 1):
+        r = onset.summarise(onset.episode(env, agent, seed=seed))
+        assert r["final"] < 1e-5 and not r["diverged"]
+        assert 2 * unstable.min() <= r["growth_late"] <= 2 * unstable.max(), (r["growth_late"], 2 * unstable)
+        assert r["growing"] and not r["held"]
+    assert max(sigma(1e4, n * p.alpha_x) for n in range(1, 16)) < -20.0
+    env = gym.make("RBCSuppress-v0", Ra=1e4, initial_state="modes", init_amplitude=1e-6, episode_time=1.2)
+    r = onset.summarise(onset.episode(env, ProportionalController.from_env(env, gains=(10.0, 30.0, 12.0)), seed=0))
+    assert r["held"] and not r["growing"] and r["final"] < 1e-12

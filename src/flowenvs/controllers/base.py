@@ -17,7 +17,17 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Controller", "ZeroController", "resample_periodic"]
+__all__ = ["Controller", "ZeroController", "resample_periodic", "resolved_modes"]
+
+
+def resolved_modes(fourier, size: tuple) -> np.ndarray:
+    """Boolean mask over the modes of ``fourier`` (a :class:`~flowenvs.core.fourier.FourierGrid`)
+    that a band-limited round trip through ``size`` points reproduces exactly (the modes an
+    actuator or a sensor line of ``size`` points resolves)."""
+    rng = np.random.default_rng(0)
+    R = fourier.to_spectral(rng.standard_normal(fourier.n + (1,)), padded=False)[..., 0]
+    R2 = fourier.from_values(fourier.values(R, size=size))
+    return (np.abs(R) > 1e-12) & np.isclose(R2, R, rtol=1e-9, atol=1e-14)
 
 
 def resample_periodic(values: np.ndarray, size: tuple) -> np.ndarray:

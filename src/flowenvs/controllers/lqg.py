@@ -51,7 +51,7 @@ from ..linear.rbc_design import (  # noqa: F401  (the design's names, importable
     kalman_gain,
     reduce_model,
 )
-from .base import Controller
+from .base import Controller, resolved_modes
 
 __all__ = ["LQGController", "ScheduledLQG", "ModeDesign", "design_mode", "cached_design", "dlqr_gain", "kalman_gain",
            "reduce_model", "closed_loop_matrix"]
@@ -248,7 +248,7 @@ class LQGController(Controller):
         self.obs_shape = (len(p.sensor_heights),) + (self.n_obs,) * (d - 1)
         self._spatial = tuple(range(1, d)) if self.n_planes == 1 else tuple(range(2, d + 1))
         f = self.fourier
-        resolved = self._resolved(self._line) & self._resolved((self.n_obs,) * (d - 1))
+        resolved = resolved_modes(f, self._line) & resolved_modes(f, (self.n_obs,) * (d - 1))
         resolved = resolved.reshape(-1)
         resolved[0] = mean_mode == "lqg"
         self.modes = np.flatnonzero(resolved)
@@ -271,14 +271,6 @@ class LQGController(Controller):
         self.saturated = np.zeros(0, dtype=bool)
 
     # ---------------------------------------------------------------- construction
-    def _resolved(self, size):
-        """Plant modes reproduced exactly by a band-limited round trip through ``size`` points."""
-        f = self.fourier
-        rng = np.random.default_rng(0)
-        R = f.to_spectral(rng.standard_normal(f.n + (1,)), padded=False)[..., 0]
-        R2 = f.from_values(f.values(R, size=size))
-        return (np.abs(R) > 1e-12) & np.isclose(R2, R, rtol=1e-9, atol=1e-14)
-
     @classmethod
     def from_env(cls, env, gamma=0.1, beta=1e3, Ra_design=None, **kw):
         """Build from an RBC suppression env (single or vector, wrapped or not) and its

@@ -80,6 +80,53 @@ class ProportionalController(Controller):
                 raise ValueError(f"no sensor plane at z={target}; the env has {tuple(heights)}")
         return cls(gain, plane, obs_space.shape, act_space.shape, cfg.theta_max)
 
+    @classmethod
+    def local_design(cls, env, model_nz: int | None = 17, maxiter: int = 400, starts=None):
+        """The static local law (one gain per sensor plane, the same at every point) designed
+        for the env's plant at its own Ra: the gains minimising the largest closed-loop growth
+        rate of the conduction state over the wavenumbers the actuator and sensor lines
+        resolve (:func:`flowenvs.linear.rbc_design.design_local_law`), on the DNS's own
+        discrete linear model of each |k| (:func:`~flowenvs.linear.rbc_statespace.discrete_model`:
+        the solver step, the scheme, the sample-and-hold over the control interval) with
+        ``model_nz`` Chebyshev nodes (default 17, the reduced LQG's; ``None``: the plant's).
+
+        Returns the controller, with ``design`` (the :class:`~flowenvs.linear.rbc_design.LocalLawDesign`
+        on the design models), ``sigma_plant`` (the largest growth rate of the law on the
+        models with the plant's own ``nz``; below zero: the law holds conduction against
+        small perturbations, as far as the linear model of the resolved modes says) and
+        ``k_design`` (the |k| of the models, 1/d).  Modes the lines do not resolve are not
+        fed back (the design does not see them; see the onset map's linear picture).  The
+        plant's finite walls, if any, are in the models; an actuator lag is not.  Cost: a few
+        seconds in 2D, longer in 3D (one model per distinct |k|)."""
+        from ..core.fourier import FourierGrid
+        from ..linear.rbc_design import design_local_law, local_law_growth
+        from ..linear.rbc_statespace import discrete_model
+        from .base import resolved_modes
+
+        u = getattr(env, "unwrapped", env)
+        cfg, p = u.config, u.params
+        if tuple(getattr(cfg, "actuated_walls", ("lower",))) != ("lower",):
+            raise ValueError("local_design: the law drives the lower wall only (the env actuates both)")
+        line = (cfg.n_act,) * (p.ndim - 1)
+        f = FourierGrid((p.nx,), (p.Lx,), dealias=1.0) if p.ndim == 2 else FourierGrid((p.ny, p.nx), (p.Ly, p.Lx), dealias=1.0)
+        mask = (resolved_modes(f, line) & resolved_modes(f, (cfg.n_obs,) * (p.ndim - 1))).reshape(-1)
+        k2 = f.K2.reshape(-1)[mask]
+        ks = np.unique(np.round(np.sqrt(k2[k2 > 0]), 9))
+        if ks.size == 0:
+            raise ValueError("local_design: the actuator and sensor lines resolve no nonzero wavenumber")
+        walls = dict(wall_lower=getattr(p, "wall_lower", None), wall_upper=getattr(p, "wall_upper", None))
+
+        def models(nz):
+            return [discrete_model(p.Ra, p.Pr, float(k), nz, p.dt, p.scheme, cfg.control_interval,
+                                   sensor_heights=tuple(p.sensor_heights), **walls) for k in ks]
+
+        dt_env = p.dt * cfg.control_interval
+        design = design_local_law(models(p.nz if model_nz is None else int(model_nz)), dt_env, starts=starts, maxiter=maxiter)
+        c = cls.from_env(env, gains=design.gains)
+        c.design, c.k_design = design, ks
+        c.sigma_plant = design.sigma_max if model_nz is None else float(local_law_growth(models(p.nz), design.gains, dt_env).max())
+        return c
+
     def act(self, obs, episode_start):
         if self.gains is not None:
             s = np.tensordot(self.gains, obs, axes=([0], [1]))  # (B, *points)

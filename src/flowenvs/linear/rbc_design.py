@@ -65,7 +65,7 @@ import scipy.linalg
 from .rbc_statespace import DiscreteModel, discrete_model
 
 __all__ = ["ModeDesign", "design_mode", "cached_design", "dlqr_gain", "kalman_gain", "reduce_model",
-           "closed_loop_matrix", "REDUCTIONS"]
+           "closed_loop_matrix", "REDUCTIONS", "LocalLawDesign", "local_law_growth", "design_local_law"]
 
 
 # ----------------------------------------------------------------------------- gains
@@ -330,3 +330,56 @@ def cached_design(
         d = design_mode(model, gamma, beta, weight=weight, reg=reg, decay_rate=decay_rate)
         d = _DESIGNS[key] = dataclasses.replace(d, projection=proj)
     return d
+
+
+# ----------------------------------------------------------------------------- static local law
+@dataclass(frozen=True)
+class LocalLawDesign:
+    """A static output feedback ``u = -gains . y`` (one gain per sensor output, the same at
+    every wavenumber) designed by :func:`design_local_law`: its gains, the largest
+    closed-loop growth rate over the design models (``sigma_max``, 1 / diffusion time) and
+    the rate of each model (``sigma``, in their order)."""
+
+    gains: np.ndarray
+    sigma_max: float
+    sigma: np.ndarray = field(repr=False)
+
+
+def local_law_growth(models, gains, dt_env: float) -> np.ndarray:
+    """Closed-loop growth rate (1 / diffusion time) of each discrete mode model in ``models``
+    under the static law ``u_j = -gains . y_j``: ``log |lambda|_max / dt_env`` of
+    ``A - B gains C``, with ``dt_env`` the model's interval (solver step times control
+    interval).  A law that is the same at every horizontal point (the pointwise law
+    ``theta_c(x) = -sum_i gains_i theta(x, z_i)``) is this law at every resolved wavenumber."""
+    g = np.atleast_2d(np.asarray(gains, dtype=float))
+    out = []
+    for m in models:
+        if m.B.shape[1] != 1 or m.C.shape[0] != g.shape[1]:
+            raise ValueError(f"a one-input model with {g.shape[1]} outputs is needed, got B {m.B.shape}, C {m.C.shape}")
+        lam = np.abs(np.linalg.eigvals(m.A - m.B @ g @ m.C)).max()
+        out.append(np.log(lam) / dt_env if lam > 0 else -np.inf)
+    return np.array(out)
+
+
+def design_local_law(models, dt_env: float, starts=None, maxiter: int = 400) -> LocalLawDesign:
+    """The static local law of smallest worst-case growth: the gains minimising the largest
+    closed-loop growth rate (:func:`local_law_growth`) over ``models`` (one per resolved
+    wavenumber), by Nelder-Mead from each of ``starts`` (default, three outputs: (10, 30,
+    12) and (20, 60, 20); otherwise all 10 and all 30), the best end kept.  A minimax of a
+    nonsmooth function: a local optimum, not a proof that no better law exists."""
+    from scipy.optimize import minimize
+
+    n_out = models[0].C.shape[0]
+    if starts is None:
+        starts = [(10.0, 30.0, 12.0), (20.0, 60.0, 20.0)] if n_out == 3 else [(10.0,) * n_out, (30.0,) * n_out]
+    best = None
+    for x0 in starts:
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (n_out,):
+            raise ValueError(f"each start needs {n_out} gains (one per output), got {tuple(x0)}")
+        r = minimize(lambda g: local_law_growth(models, g, dt_env).max(), x0, method="Nelder-Mead",
+                     options=dict(maxiter=int(maxiter), xatol=1e-2, fatol=1e-2))
+        if best is None or r.fun < best.fun:
+            best = r
+    sig = local_law_growth(models, best.x, dt_env)
+    return LocalLawDesign(gains=np.asarray(best.x, dtype=float), sigma_max=float(sig.max()), sigma=sig)

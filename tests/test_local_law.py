@@ -1,0 +1,82 @@
+"""The static local law designed on the linear model (``ProportionalController.local_design``,
+``linear.rbc_design.design_local_law``): the closed forms of the design, and the DNS against
+the linear prediction at Ra 1.5e4 (the designed law holds conduction where the learners' law
+(10, 30, 12) does not) and at 3e4 (no law of the class found is stable: it grows at twice its
+linear rate)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import flowenvs  # noqa: F401
+from flowenvs.controllers import ProportionalController
+from flowenvs.linear.rbc_design import design_local_law, local_law_growth
+from repo_scripts import load_script
+
+
+def _scalar(a, b, c):
+    """A one-state model x+ = a x + b u, y = c x (the design reads only A, B, C)."""
+    return SimpleNamespace(A=np.array([[a]]), B=np.array([[b]]), C=np.array([[c]]))
+
+
+def test_local_law_design_closed_form():
+    """Two scalar loops |1.2 - g| and |1.1 - 0.5 g|: the minimax gain is g = 2.3 / 1.5, where
+    both are 1/3 (growth log(1/3) / dt); the growth of a given gain is log|a - b g c| / dt."""
+    dt = 0.01
+    ms = [_scalar(1.2, 1.0, 1.0), _scalar(1.1, 0.5, 1.0)]
+    assert np.allclose(local_law_growth(ms, [0.5], dt), np.log([0.7, 0.85]) / dt, rtol=1e-12)
+    d = design_local_law(ms, dt, starts=[(1.0,)], maxiter=400)
+    assert abs(d.gains[0] - 2.3 / 1.5) < 2e-2
+    assert abs(d.sigma_max - np.log(1 / 3) / dt) < 0.05 * abs(np.log(1 / 3) / dt)
+    with pytest.raises(ValueError, match="each start needs 1 gains"):
+        design_local_law(ms, dt, starts=[(1.0, 2.0)])
+    with pytest.raises(ValueError, match="one-input model with 2 outputs"):
+        local_law_growth(ms, [1.0, 2.0], dt)
+
+
+def local_law_growth_of(env, gains):
+    from flowenvs.linear.rbc_statespace import discrete_model
+
+    cfg, p = env.unwrapped.config, env.unwrapped.params
+    ms = [discrete_model(p.Ra, p.Pr, float(k), p.nz, p.dt, p.scheme, cfg.control_interval) for k in range(1, 16)]
+    return local_law_growth(ms, gains, p.dt * cfg.control_interval)
+
+
+def test_designed_law_holds_1p5e4_where_the_learners_law_grows():
+    """Ra 1.5e4 (2D preset): the designed law's closed loop decays at every resolved k (on the
+    plant's nz), the learners' (10, 30, 12) grows at k = 4, 5; in the DNS from small
+    perturbations the designed law brings Nu - 1 to round-off (held by the map's test)."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-6)
+    law = ProportionalController.local_design(env)
+    assert law.k_design.size == 15 and np.allclose(law.k_design, np.arange(1, 16))  # 32 points: |k| <= 15
+    assert law.sigma_plant < -15.0 and law.design.sigma_max < -15.0  # -19.0 and -19.4
+    assert local_law_growth_of(env, (10.0, 30.0, 12.0)).max() > 0.0
+    for seed in (0, 1):
+        r = onset.summarise(onset.episode(env, law, seed=seed))
+        assert r["held"] and r["final"] < 1e-12
+
+
+def test_designed_law_at_3e4_grows_at_twice_its_linear_rate():
+    """Ra 3e4 (128 x 33, dt 5e-5, 20 steps per env step): the best law found has a positive
+    largest growth rate (about 26 per diffusion time); the DNS from rms theta 1e-6 ends the
+    episode below 1e-3 but Nu - 1 grows at 2 sigma (quadratic in the amplitude; 4% and 10%
+    above it over the last quarter, where several modes of nearly equal rate beat): not held."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    env = gym.make("RBCSuppress-v0", Ra=3e4, initial_state="modes", init_amplitude=1e-6)
+    law = ProportionalController.local_design(env)
+    assert law.sigma_plant > 15.0
+    for seed in (0, 1):
+        r = onset.summarise(onset.episode(env, law, seed=seed))
+        assert r["final"] < 1e-3 and r["growing"] and not r["held"]
+        assert abs(r["growth_late"] / (2 * law.sigma_plant) - 1.0) < 0.12, (r["growth_late"], 2 * law.sigma_plant)
+
+
+def test_local_design_refuses_two_actuated_walls():
+    env = gym.make("RBCSuppress-v0", actuation="both")
+    with pytest.raises(ValueError, match="lower wall only"):
+        ProportionalController.local_design(env)
