@@ -30,9 +30,9 @@ Ra) and each controller:
 Reported per (Ra, controller): the final Nu - 1 (end of the episode), the time mean of
 Nu - 1 over the episode, whether the episode diverged, the late growth rate (of Nu - 1 over
 the last quarter of the episode, :func:`late_growth`), "held" (:func:`holds`: final Nu - 1 <
-1e-3, not diverged, and not growing: Nu - 1 not growing by more than a factor e per episode
-length at the end, so that slow growth from a small start is not called held), the Nu reduction in percent against the start, ``100 (1 - <Nu-1> /
-(Nu_0 - 1))``, the fraction of env steps whose action is at the bound |a| = 1 somewhere
+1e-3, not diverged, and not growing by more than a factor e per episode length at the end, so
+that slow growth from a small start is not called held), the Nu reduction in percent against
+the start, ``100 (1 - <Nu-1> / (Nu_0 - 1))``, the fraction of env steps whose action is at the bound |a| = 1 somewhere
 ("sat", over the whole episode and its last fifth) and the wall time of the episode.
 Per Ra, the linear picture of the box (``--no-linear`` skips it): the growing
 wavevectors of the conduction state (``linear.rbc_stability.growth_rate``), how many of
@@ -170,9 +170,8 @@ def holds(final: float, growth: float, episode_time: float, diverged: bool) -> b
 
 
 def summarise(res):
-    res["growing"] = bool(res["final"] < HELD and not res["diverged"]
-                          and not holds(res["final"], res["growth_late"], res["episode_time"], False))
     res["held"] = holds(res["final"], res["growth_late"], res["episode_time"], res["diverged"])
+    res["growing"] = bool(res["final"] < HELD and not res["diverged"] and not res["held"])  # below 1e-3, growing
     d0 = res["nu0"] - 1.0
     res["reduction_pct"] = float(100.0 * (1.0 - res["mean"] / d0)) if d0 > 1e-9 else float("nan")
     return res
