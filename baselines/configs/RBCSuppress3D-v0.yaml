@@ -63,16 +63,18 @@ td3:
 # ARS (sb3-contrib) over the same shared local linear law (3 gains, no bias: LinearPolicy),
 # one member (256 agents per plant step), the 2 x 8 candidates of an update from common
 # starts (`common_starts`: the same roll phase for all of them), rewards unnormalised (ARS
-# ranks returns), observations normalised.  2e7 SB3 steps = 7.8e4 env steps = 17 updates of
-# 16 episodes, about 30 minutes (three runs on 2 cores).  Held-out returns (8 starts):
-# -219.1 +- 19.5, -33.3 +- 0.05, -53.5 +- 0.26 for training seeds 0, 1, 2 (zero -418, LQG -45,
-# the static law (10, 30, 12) -36); every seed was still improving at the end of the budget
-# (seed 0 with 4e7 steps: -39.8).
+# ranks returns), observations normalised.  4e7 SB3 steps = 1.56e5 env steps = 33 updates of
+# 16 episodes: 2264 s (seed 0, beside other jobs), 4239 s and 4209 s (seeds 1, 2, run together
+# beside two other jobs on the 2 cores).
+# Held-out returns (8 starts): -39.8 +- 0.8, -45.0 +- 0.4, -32.0 +- 0.05 for training seeds
+# 0, 1, 2 (zero -418, LQG -45, the static law (10, 30, 12) -36).  At half the budget (2e7
+# steps, 17 updates, the shipped models of 2026-12-23; the first 17 updates of these runs are
+# those, step for step): -219.1, -33.3, -53.5 (seed 1 was better there than at the end).
 # Learning rate 0.1: with 0.03 (seed 0) the gains grew about a third as fast (normalised
 # weights (-0.30, -0.68, -0.17) after the budget, return -160.6), since the law that holds
 # the rolls needs weights of about 1-1.5 from the zero start.
 ars:
-  timesteps: 20000000
+  timesteps: 40000000
   num_envs: 1
   multiagent: {window: 1, history: 1, local_weight: 0.0}
   vecnormalize: {norm_obs: true, norm_reward: false}

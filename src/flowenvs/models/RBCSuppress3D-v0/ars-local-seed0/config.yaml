@@ -59,26 +59,26 @@ seed: 0
 train_env_seeds_from: 1000000
 num_envs: 1
 workers: 1
-timesteps: 20000000
-env_steps: 78125
-config_file: /work/runs/rbc3d/ars_lr01.yaml
-wall_s: 1836.72
+timesteps: 40000000
+env_steps: 156250
+config_file: /work/runs/rbc3d/ars_lr01_4e7.yaml
+wall_s: 2263.68
 evaluation:
   episodes: 8
   seeds_from: 10000
   env_kwargs: {}
-  mean_return: -219.10375240445137
-  std_return: 19.547222955451847
+  mean_return: -39.75088547324211
+  std_return: 0.8420225301710592
   zero_control_mean_return: -417.82532542943954
 package_version: 0.2.0
 provenance:
   flowenvs_version: 0.2.0
-  git_commit: a68fb6cc7f1b1233349bd54551994a3522bb7a74
+  git_commit: c947d71466b32ffe793404ac1a4d39ea3b5ea899
   python: 3.11.7
   platform: Linux-6.18.44-fc-v5701-x86_64-with-glibc2.36
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: baselines/train.py RBCSuppress3D-v0 --algo ars --seed 0 --config /work/runs/rbc3d/ars_lr01.yaml
-  --out /work/runs/rbc3d/ars01-seed0 --quiet
+command: baselines/train.py RBCSuppress3D-v0 --algo ars --seed 0 --config /work/runs/rbc3d/ars_lr01_4e7.yaml
+  --out /work/runs/rbc3d/ars01-4e7-seed0 --quiet

@@ -59,26 +59,26 @@ seed: 2
 train_env_seeds_from: 1002000
 num_envs: 1
 workers: 1
-timesteps: 20000000
-env_steps: 78125
-config_file: /work/runs/rbc3d/ars_lr01.yaml
-wall_s: 1830.01
+timesteps: 40000000
+env_steps: 156250
+config_file: /work/runs/rbc3d/ars_lr01_4e7.yaml
+wall_s: 4208.59
 evaluation:
   episodes: 8
   seeds_from: 10002
   env_kwargs: {}
-  mean_return: -53.52766165067442
-  std_return: 0.2556800424036614
+  mean_return: -31.95266426113469
+  std_return: 0.049104468071659954
   zero_control_mean_return: -417.82532496750355
 package_version: 0.2.0
 provenance:
   flowenvs_version: 0.2.0
-  git_commit: a68fb6cc7f1b1233349bd54551994a3522bb7a74
+  git_commit: ac8af0f6c754293e6db07679877833d39b19905b
   python: 3.11.7
   platform: Linux-6.18.44-fc-v5701-x86_64-with-glibc2.36
   numpy: 2.4.6
   gymnasium: 1.4.0
   stable_baselines3: 2.9.2
   torch: 2.13.0+cpu
-command: baselines/train.py RBCSuppress3D-v0 --algo ars --seed 2 --config /work/runs/rbc3d/ars_lr01.yaml
-  --out /work/runs/rbc3d/ars01-seed2 --quiet
+command: baselines/train.py RBCSuppress3D-v0 --algo ars --seed 2 --config /work/runs/rbc3d/ars_lr01_4e7.yaml
+  --out /work/runs/rbc3d/ars01-4e7-seed2 --quiet
