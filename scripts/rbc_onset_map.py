@@ -49,7 +49,8 @@ perturbations, as a linear design should, rather than bringing it back from conv
 Usage::
 
     python scripts/rbc_onset_map.py [--3d] [--quick] [--ra 1e4,2e4,...] [--grid 64x33 --dt 1e-4]
-        [--episode-time T] [--gains 0.5,1,2,4] [--learners] [--model PATH ...] [--out results/rbc/onset_map]
+        [--episode-time T] [--gains 0.5,1,2,4] [--learners] [--model PATH ...] [--only TEXT ...]
+        [--out results/rbc/onset_map]
     python scripts/rbc_onset_map.py --from-json OUT/onset_map.json --out OUT   # tables, figure again
 
 ``--quick``: 2D: Ra 1e4, 2e4, 3e4 on 64 x 33 with dt 5e-5 and control interval 20
@@ -223,6 +224,8 @@ def controllers(env, args):
             out.append((f"learner {d.parent.name}", (lambda d=d: SB3Agent.load(d.parent, env=env))))
     for path in args.model:
         out.append((model_label(path), (lambda path=path: SB3Agent.load(path, env=env))))
+    if args.only:
+        out = [(name, make) for name, make in out if any(o.lower() in name.lower() for o in args.only)]
     return out
 
 
@@ -261,6 +264,9 @@ def parse(argv=None):
     ap.add_argument("--learners", action="store_true", help="also run the shipped models of the env")
     ap.add_argument("--model", action="append", default=[], metavar="PATH",
                     help="also run this trained model (a baselines/train.py folder; repeatable)")
+    ap.add_argument("--only", action="append", default=[], metavar="TEXT",
+                    help="run only the controllers whose name contains TEXT (case-insensitive; repeatable), "
+                         "e.g. --only 'local law' --only ars")
     ap.add_argument("--no-linear", action="store_true", help="skip the linear stability picture per Ra")
     ap.add_argument("--seed", type=int, default=0, help="reset seed of every episode")
     ap.add_argument("--start", default=None, choices=["rolls", "developed", "modes"],

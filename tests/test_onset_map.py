@@ -100,3 +100,12 @@ def test_slow_growth_below_the_threshold_is_not_held():
     env = gym.make("RBCSuppress-v0", Ra=1e4, initial_state="modes", init_amplitude=1e-6, episode_time=1.2)
     r = onset.summarise(onset.episode(env, ProportionalController.from_env(env, gains=(10.0, 30.0, 12.0)), seed=0))
     assert r["held"] and not r["growing"] and r["final"] < 1e-12
+
+
+def test_only_keeps_the_controllers_it_names():
+    """``--only TEXT`` (repeatable, case-insensitive) keeps the rows whose name contains TEXT."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    env = gym.make("RBCSuppress-v0")
+    a = onset.parse(["--ra", "1e4", "--only", "LOCAL law", "--only", "lqg full"])
+    assert [n for n, _ in onset.controllers(env, a)] == ["LQG full", "LQG full, scaled", "local law, linear design"]
+    assert [n for n, _ in onset.controllers(env, onset.parse(["--only", "no such row"]))] == []
