@@ -80,3 +80,16 @@ def test_local_design_refuses_two_actuated_walls():
     env = gym.make("RBCSuppress-v0", actuation="both")
     with pytest.raises(ValueError, match="lower wall only"):
         ProportionalController.local_design(env)
+
+
+def test_3d_design_covers_the_actuator_wavevectors_and_matches_2d():
+    """3D (16 x 16 actuators at Ra 1e4): one model per distinct |k| of the wavevectors the lines
+    resolve (|kx|, |ky| < 8: 33 values up to |(7, 7)| = 9.9); the worst-case rate is set near
+    k = 4, which the 2D design sees as well, so the two designs agree (-39.0 in both)."""
+    env3 = gym.make("RBCSuppress3D-v0", initial_state="modes")
+    law3 = ProportionalController.local_design(env3)
+    k = np.unique(np.round(np.hypot(*np.meshgrid(np.arange(8), np.arange(8))), 9))[1:]
+    assert np.allclose(law3.k_design, k) and k.size == 33
+    law2 = ProportionalController.local_design(gym.make("RBCSuppress-v0", initial_state="modes"))
+    assert law3.sigma_plant < -30.0 and abs(law3.sigma_plant - law2.sigma_plant) < 0.5
+    assert np.allclose(law3.gains, law2.gains, rtol=0.02)
