@@ -93,3 +93,16 @@ def test_3d_design_covers_the_actuator_wavevectors_and_matches_2d():
     law2 = ProportionalController.local_design(gym.make("RBCSuppress-v0", initial_state="modes"))
     assert law3.sigma_plant < -30.0 and abs(law3.sigma_plant - law2.sigma_plant) < 0.5
     assert np.allclose(law3.gains, law2.gains, rtol=0.02)
+
+
+def test_command_line_gains_design():
+    """``--gains design`` (``flowenvs run`` / ``flowenvs benchmark``) builds the designed law of the env."""
+    from flowenvs.agents import make_agent
+    from flowenvs.cli import build_parser
+
+    args = build_parser().parse_args(["run", "RBCSuppress-v0", "--agent", "proportional", "--gains", "Design"])
+    assert args.gains == "design"
+    env = gym.make("RBCSuppress-v0")
+    agent = make_agent("proportional", env, args)
+    assert agent.sigma_plant < -30.0  # -39.0 at Ra 1e4
+    np.testing.assert_allclose(agent.gains, ProportionalController.local_design(env).gains)
