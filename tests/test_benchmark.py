@@ -45,7 +45,7 @@ def test_benchmark_tiny_run(tmp_path, capsys):
     env = rec["envs"]["RBCSuppress-v0"]
     assert env["env_kwargs"] == {**QUICK["RBCSuppress-v0"], "episode_time": 0.01}
     assert env["env_config"]["nx"] == 32
-    expected = {"zero", "proportional", "lqg", "lqg_reduced"}
+    expected = {"zero", "proportional", "local_law", "lqg", "lqg_reduced"}
     for env_id in ("RBCSuppress-v0", "RBCLinear-v0"):
         m = rec["envs"][env_id]["metrics"]
         assert expected <= set(m), (env_id, sorted(m))

@@ -95,14 +95,14 @@ def test_3d_design_covers_the_actuator_wavevectors_and_matches_2d():
     assert np.allclose(law3.gains, law2.gains, rtol=0.02)
 
 
-def test_command_line_gains_design():
-    """``--gains design`` (``flowenvs run`` / ``flowenvs benchmark``) builds the designed law of the env."""
+def test_local_law_agent():
+    """``--agent local_law`` (``flowenvs run`` / ``flowenvs benchmark``) is the designed law of the
+    env; a channel env is refused with a clear error."""
     from flowenvs.agents import make_agent
-    from flowenvs.cli import build_parser
 
-    args = build_parser().parse_args(["run", "RBCSuppress-v0", "--agent", "proportional", "--gains", "Design"])
-    assert args.gains == "design"
     env = gym.make("RBCSuppress-v0")
-    agent = make_agent("proportional", env, args)
+    agent = make_agent("local_law", env)
     assert agent.sigma_plant < -30.0  # -39.0 at Ra 1e4
     np.testing.assert_allclose(agent.gains, ProportionalController.local_design(env).gains)
+    with pytest.raises(ValueError, match="a convection env is needed"):
+        make_agent("local_law", gym.make("ChannelDrag-v0"))

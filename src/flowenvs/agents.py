@@ -15,8 +15,8 @@ __all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_val
 
 DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, gains=None, lqg_order=8, opposition_gain=1.0)
 """Agent options and their defaults: the proportional gain K and sensor plane (or ``gains``,
-one per sensor plane: the static local law, which then replaces them; ``"design"``: its gains
-designed for the env), the states per
+one per sensor plane: the static local law, which then replaces them; the agent ``local_law``
+has them designed for the env), the states per
 wavenumber of the reduced-order LQG, and the opposition-control gain (1, Choi, Moin & Kim
 1994)."""
 
@@ -31,11 +31,21 @@ def _proportional(env, opts):
     from .controllers import ProportionalController
 
     gains = getattr(opts, "gains", None)
-    if isinstance(gains, str) and gains == "design":  # designed for the env at its own Ra
-        return ProportionalController.local_design(env)
     if gains is not None:
         return ProportionalController.from_env(env, gains=gains)
     return ProportionalController.from_env(env, gain=opts.gain, z_s=opts.z_s)
+
+
+def _local_law(env, opts):
+    """The static local law of the shipped learners' class with its gains designed for the env
+    at its own Ra (:meth:`~flowenvs.controllers.ProportionalController.local_design`); convection
+    envs only."""
+    from .controllers import ProportionalController
+
+    p = getattr(getattr(env, "unwrapped", env), "params", None)
+    if not hasattr(p, "Ra") or not hasattr(p, "sensor_heights"):
+        raise ValueError("local_law: a convection env is needed (its Ra and sensor planes)")
+    return ProportionalController.local_design(env)
 
 
 def _lqg(env, opts):
@@ -87,6 +97,7 @@ def _opposition(env, opts):
 AGENTS = {
     "zero": _zero,
     "proportional": _proportional,
+    "local_law": _local_law,
     "lqg": _lqg,
     "lqg_reduced": _lqg_reduced,
     "travelling_wave": _travelling_wave,
@@ -125,12 +136,8 @@ def parse_value(v: str):
     return v
 
 
-def parse_gains(text: str) -> tuple | str:
-    """``"10,30,12"`` -> ``(10.0, 30.0, 12.0)`` (the ``--gains`` of the command line); ``"design"``
-    stays ``"design"`` (the gains designed for the env on its linear model:
-    :meth:`~flowenvs.controllers.ProportionalController.local_design`)."""
-    if text.strip().lower() == "design":
-        return "design"
+def parse_gains(text: str) -> tuple:
+    """``"10,30,12"`` -> ``(10.0, 30.0, 12.0)`` (the ``--gains`` of the command line)."""
     try:
         return tuple(float(v) for v in text.split(","))
     except ValueError:
@@ -144,8 +151,7 @@ def add_agent_options(parser) -> None:
     parser.add_argument("--gain", type=float, default=d.gain, help=f"proportional gain K (default {d.gain:g})")
     parser.add_argument("--z-s", dest="z_s", type=float, default=d.z_s, help="sensor plane of the proportional law")
     parser.add_argument("--gains", type=parse_gains, default=d.gains, metavar="K1,K2,...",
-                        help="one proportional gain per sensor plane (the static local law; replaces --gain, --z-s), "
-                             "or 'design': the gains designed on the env's linear model at its Ra")
+                        help="one proportional gain per sensor plane (the static local law; replaces --gain, --z-s)")
     parser.add_argument("--lqg-order", dest="lqg_order", type=int, default=d.lqg_order,
                         help=f"states per wavenumber of the balanced-truncation lqg_reduced compensator (default {d.lqg_order})")
     parser.add_argument("--opposition-gain", dest="opposition_gain", type=float, default=d.opposition_gain,
