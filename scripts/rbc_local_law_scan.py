@@ -41,13 +41,12 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
-
-import sys  # noqa: E402
 
 import flowenvs  # noqa: E402,F401
 from flowenvs.controllers import ProportionalController  # noqa: E402
