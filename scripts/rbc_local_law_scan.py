@@ -73,8 +73,9 @@ def parse_gains(text: str | None) -> list[np.ndarray]:
     return out
 
 
-def run_law(env, gains, members: int) -> dict:
-    """One episode from each start of ``env`` (a vector env of ``members``) under the law."""
+def run_law(env, cfg, gains, members: int) -> dict:
+    """One episode from each start of ``env`` (a vector env of ``members``, its config ``cfg``)
+    under the law."""
     agent = ProportionalController.from_env(env, gains=gains)
     obs, info = env.reset(seed=list(range(members)))
     ret, done, diverged = np.zeros(members), np.zeros(members, bool), np.zeros(members, bool)
@@ -86,7 +87,6 @@ def run_law(env, gains, members: int) -> dict:
         series.append(0.5 * (np.asarray(info["nu_lower"]) + np.asarray(info["nu_upper"])) - 1.0)
         done |= np.asarray(term) | np.asarray(trunc)
     d = series[-1]
-    cfg = env.unwrapped.config if hasattr(env, "unwrapped") else env.config
     growth = [late_growth(s, cfg.dt * cfg.control_interval) for s in np.array(series).T]
     held = [holds(d[m], growth[m], cfg.episode_time, diverged[m]) for m in range(members)]
     return dict(K=[float(k) for k in gains], ret_med=float(np.median(ret)), ret=ret.tolist(),
@@ -126,7 +126,7 @@ def main(argv=None):
 
     rows, t0 = [], time.perf_counter()
     for g in tqdm(laws, desc=f"local laws at Ra {a.ra:g}"):
-        rows.append(run_law(env, g, a.members))
+        rows.append(run_law(env, cfg, g, a.members))
     env.close()
     start = cfg.initial_state
     out = Path(a.out)

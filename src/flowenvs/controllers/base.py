@@ -17,17 +17,30 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["Controller", "ZeroController", "resample_periodic", "resolved_modes"]
+__all__ = ["Controller", "ZeroController", "resample_periodic", "resolved_modes", "horizontal_grid"]
 
 
-def resolved_modes(fourier, size: tuple) -> np.ndarray:
+def horizontal_grid(params):
+    """The horizontal Fourier grid of a convection plant (``params``: its RBCParams), without
+    dealiasing: the modes its fields carry."""
+    from ..core.fourier import FourierGrid
+
+    if params.ndim == 2:
+        return FourierGrid((params.nx,), (params.Lx,), dealias=1.0)
+    return FourierGrid((params.ny, params.nx), (params.Ly, params.Lx), dealias=1.0)
+
+
+def resolved_modes(fourier, *sizes: tuple) -> np.ndarray:
     """Boolean mask over the modes of ``fourier`` (a :class:`~flowenvs.core.fourier.FourierGrid`)
-    that a band-limited round trip through ``size`` points reproduces exactly (the modes an
-    actuator or a sensor line of ``size`` points resolves)."""
+    that a band-limited round trip through each of ``sizes`` points reproduces exactly (the
+    modes that actuator and sensor lines of those sizes all resolve)."""
     rng = np.random.default_rng(0)
     R = fourier.to_spectral(rng.standard_normal(fourier.n + (1,)), padded=False)[..., 0]
-    R2 = fourier.from_values(fourier.values(R, size=size))
-    return (np.abs(R) > 1e-12) & np.isclose(R2, R, rtol=1e-9, atol=1e-14)
+    mask = np.abs(R) > 1e-12
+    for size in sizes:
+        R2 = fourier.from_values(fourier.values(R, size=size))
+        mask &= np.isclose(R2, R, rtol=1e-9, atol=1e-14)
+    return mask
 
 
 def resample_periodic(values: np.ndarray, size: tuple) -> np.ndarray:

@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.fourier import FourierGrid
 from ..core.imex import apply_blocks
 from ..linear._checks import MIN_NZ_MODEL
 from ..linear.rbc_design import (  # noqa: F401  (the design's names, importable from here since 0.1)
@@ -51,7 +50,7 @@ from ..linear.rbc_design import (  # noqa: F401  (the design's names, importable
     kalman_gain,
     reduce_model,
 )
-from .base import Controller, resolved_modes
+from .base import Controller, horizontal_grid, resolved_modes
 
 __all__ = ["LQGController", "ScheduledLQG", "ModeDesign", "design_mode", "cached_design", "dlqr_gain", "kalman_gain",
            "reduce_model", "closed_loop_matrix"]
@@ -234,10 +233,7 @@ class LQGController(Controller):
         self.Pr_design = float(p.Pr if Pr_design is None else Pr_design)
         self.weight = weight
         d = p.ndim
-        if d == 2:
-            self.fourier = FourierGrid((p.nx,), (p.Lx,), dealias=1.0)
-        else:
-            self.fourier = FourierGrid((p.ny, p.nx), (p.Ly, p.Lx), dealias=1.0)
+        self.fourier = horizontal_grid(p)
         self.walls = walls = (walls,) if isinstance(walls, str) else tuple(walls)
         if walls not in (("lower",), ("lower", "upper")):
             raise ValueError(f"walls must be 'lower' or ('lower', 'upper'), got {walls!r}")
@@ -248,7 +244,7 @@ class LQGController(Controller):
         self.obs_shape = (len(p.sensor_heights),) + (self.n_obs,) * (d - 1)
         self._spatial = tuple(range(1, d)) if self.n_planes == 1 else tuple(range(2, d + 1))
         f = self.fourier
-        resolved = resolved_modes(f, self._line) & resolved_modes(f, (self.n_obs,) * (d - 1))
+        resolved = resolved_modes(f, self._line, (self.n_obs,) * (d - 1))
         resolved = resolved.reshape(-1)
         resolved[0] = mean_mode == "lqg"
         self.modes = np.flatnonzero(resolved)

@@ -98,18 +98,17 @@ class ProportionalController(Controller):
         fed back (the design does not see them; see the onset map's linear picture).  The
         plant's finite walls, if any, are in the models; an actuator lag is not.  Cost: a few
         seconds in 2D, longer in 3D (one model per distinct |k|)."""
-        from ..core.fourier import FourierGrid
         from ..linear.rbc_design import design_local_law, local_law_growth
         from ..linear.rbc_statespace import discrete_model
-        from .base import resolved_modes
+        from .base import horizontal_grid, resolved_modes
 
         u = getattr(env, "unwrapped", env)
         cfg, p = u.config, u.params
         if tuple(getattr(cfg, "actuated_walls", ("lower",))) != ("lower",):
             raise ValueError("local_design: the law drives the lower wall only (the env actuates both)")
         line = (cfg.n_act,) * (p.ndim - 1)
-        f = FourierGrid((p.nx,), (p.Lx,), dealias=1.0) if p.ndim == 2 else FourierGrid((p.ny, p.nx), (p.Ly, p.Lx), dealias=1.0)
-        mask = (resolved_modes(f, line) & resolved_modes(f, (cfg.n_obs,) * (p.ndim - 1))).reshape(-1)
+        f = horizontal_grid(p)
+        mask = resolved_modes(f, line, (cfg.n_obs,) * (p.ndim - 1)).reshape(-1)
         k2 = f.K2.reshape(-1)[mask]
         ks = np.unique(np.round(np.sqrt(k2[k2 > 0]), 9))
         if ks.size == 0:
