@@ -10,7 +10,9 @@ with ``ppo``, ``sac``, ``td3`` (and, where tuned, ``ars``) sections; the layout 
 ``RBCLinear-v0.yaml``); the command line overrides the budget, the seed, the number of
 envs and env keyword arguments.  The batched env (``vector_entry_point``) runs under
 :class:`flowenvs.envs.sb3.SB3VecEnv`, with ``VecMonitor`` (raw episode returns) and, when
-the config asks for it, ``VecNormalize``.
+the config asks for it, ``VecNormalize``.  ``--init DIR`` (or the config's ``init_from``)
+starts from the policy of an earlier run instead of a fresh one (a curriculum, for example
+in Ra: :func:`warm_start`).
 
 Writes into ``--out`` (default ``results/<ENV_ID>/<algo>-seed<S>``):
 
@@ -54,7 +56,7 @@ TRAIN_SEEDS_FROM = 1_000_000
 ``TRAIN_SEEDS_FROM + 1000 S + i`` (then each member's own stream goes on), so no training
 episode starts where the benchmark's evaluation seeds (0, 1, 2, ...) or this script's
 final evaluation (``10000 + S ...``) do."""
-_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs", "multiagent", "common_starts")
+_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs", "multiagent", "common_starts", "init_from")
 
 
 # ----------------------------------------------------------------------------- config
@@ -77,6 +79,7 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
         "vecnormalize": raw.get("vecnormalize", None),
         "multiagent": raw.get("multiagent", None),
         "common_starts": bool(raw.get("common_starts", False)),
+        "init_from": raw.get("init_from", None),
     }
     for k in _SECTION_KEYS:
         if k in sec:
@@ -92,6 +95,9 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
     cfg["common_starts"] = bool(cfg["common_starts"])
     if cfg["common_starts"] and algo != "ars":
         raise ValueError(f"{path}: common_starts is for ARS (its candidates of one update), not {algo!r}")
+    if cfg["init_from"] is not None:  # relative to the config file, like a path written beside it
+        src = Path(str(cfg["init_from"])).expanduser()
+        cfg["init_from"] = str(src if src.is_absolute() else (path.parent / src).resolve())
     cfg["hyperparams"] = sec
     cfg["config_file"] = str(path)
     return cfg
@@ -281,6 +287,52 @@ def _make_vec(env_id: str, n_envs: int, kwargs: dict, multiagent: dict | None):
     return make_sb3_vec_env(env_id, num_envs=n_envs, **kwargs)
 
 
+def warm_start(model, venv, source: str | Path, algo: str) -> dict:
+    """Start ``model`` from the policy of an earlier run (a curriculum: for example the
+    learner trained at Ra 1e4 continued at 1.5e4).
+
+    ``source``: a results folder (``model.zip``, ``config.yaml``, and ``vecnormalize.pkl``
+    where the run normalised).  Its algorithm, observation and action spaces and policy
+    parameters must match ``model``'s (a ``ValueError`` says what differs); its parameters
+    replace ``model``'s, and its observation and return statistics those of ``venv`` (a
+    ``VecNormalize`` exactly when the source has one), so the first update starts from the
+    source's very law.  Returns the record kept in ``config.yaml`` (the source's path, env
+    kwargs, budget and seed)."""
+    import pickle
+
+    import yaml
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    src = Path(source)
+    if not (src / "model.zip").is_file() or not (src / "config.yaml").is_file():
+        raise FileNotFoundError(f"init_from: {src} must be a results folder with model.zip and config.yaml")
+    rec = yaml.safe_load((src / "config.yaml").read_text()) or {}
+    if rec.get("algo") != algo:
+        raise ValueError(f"init_from: {src} was trained with {rec.get('algo')!r}, this run is {algo!r}")
+    old = type(model).load(str(src / "model.zip"), device=model.device)
+    for what in ("observation_space", "action_space"):
+        a, b = getattr(old, what), getattr(model, what)
+        if a.shape != b.shape:
+            raise ValueError(f"init_from: {src} has the {what} shape {a.shape}, this run {b.shape}")
+    mine, theirs = model.policy.state_dict(), old.policy.state_dict()
+    if set(mine) != set(theirs) or any(mine[k].shape != theirs[k].shape for k in mine):
+        raise ValueError(f"init_from: the policy of {src} does not match this run's (another policy or net_arch)")
+    model.policy.load_state_dict(theirs)
+    vn_path = src / "vecnormalize.pkl"
+    if isinstance(venv, VecNormalize) != vn_path.is_file():
+        raise ValueError(f"init_from: {src} {'has' if vn_path.is_file() else 'has no'} vecnormalize.pkl, "
+                         f"this run {'normalises' if isinstance(venv, VecNormalize) else 'does not'}")
+    if vn_path.is_file():
+        with open(vn_path, "rb") as fh:
+            stats = pickle.load(fh)
+        if stats.obs_rms.mean.shape != venv.obs_rms.mean.shape:
+            raise ValueError(f"init_from: {src}'s observation statistics have the shape "
+                             f"{stats.obs_rms.mean.shape}, this run's {venv.obs_rms.mean.shape}")
+        venv.obs_rms, venv.ret_rms = copy.deepcopy(stats.obs_rms), copy.deepcopy(stats.ret_rms)
+    return {"path": str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
+            "seed": rec.get("seed"), "evaluation": rec.get("evaluation")}
+
+
 def _common_starts_ars(starts):
     """sb3-contrib's ARS with common random numbers: the ``2 n_delta`` candidates of one update
     all start from the same initial states (the seed ``starts.base + update``), so that the
@@ -334,8 +386,12 @@ def train(
     env_id: str, algo: str = "ppo", timesteps: int | None = None, seed: int = 0, num_envs: int | None = None,
     out: str | Path | None = None, env_kwargs: dict | None = None, config_path=None, progress: bool = True,
     eval_episodes: int = 8, device: str = "cpu", threads: int = 1, verbose: int = 0, workers: int = 1,
+    init_from: str | Path | None = None,
 ) -> dict:
-    """Train, save and return the training record (what ``config.yaml`` holds)."""
+    """Train, save and return the training record (what ``config.yaml`` holds).
+
+    ``init_from``: a results folder whose policy the run starts from (:func:`warm_start`;
+    ``{seed}`` in it is replaced by ``seed``), overriding the config's ``init_from``."""
     import torch
     import yaml
     from stable_baselines3 import PPO, SAC, TD3
@@ -388,6 +444,10 @@ def train(
     else:
         Algo = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
     model = Algo(policy, venv, seed=seed, device=device, verbose=verbose, **hp)
+    init = None
+    source = init_from if init_from is not None else cfg["init_from"]
+    if source is not None:
+        init = warm_start(model, venv, str(source).format(seed=seed), algo)
     venv.seed(env_seed)  # after the constructor, which seeds the env with `seed` itself
     bar, curve = make_callbacks(total, progress)
     t0 = time.perf_counter()
@@ -434,6 +494,7 @@ def train(
         "vecnormalize": vn_kw,
         "multiagent": ma,
         "common_starts": cfg["common_starts"],
+        "init_from": init,
         "seed": int(seed),
         "train_env_seeds_from": env_seed,
         "num_envs": n_envs,
@@ -464,6 +525,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=None, help="results folder (default results/ENV_ID/ALGO-seedS)")
     p.add_argument("--config", default=None, help="YAML config (default baselines/configs/ENV_ID.yaml)")
     p.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
+    p.add_argument("--init", default=None, metavar="DIR",
+                   help="start from the policy of this results folder ('{seed}' is replaced by --seed; "
+                        "default: the config's init_from, if any)")
     p.add_argument("--eval-episodes", type=int, default=8, help="final deterministic evaluation episodes (0: none)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--workers", type=int, default=1,
@@ -476,7 +540,7 @@ def main(argv=None) -> int:
     rec = train(
         args.env_id, args.algo, args.timesteps, args.seed, args.num_envs, args.out, kw, args.config,
         progress=not args.quiet, eval_episodes=args.eval_episodes, device=args.device, threads=args.threads,
-        verbose=args.verbose, workers=args.workers,
+        verbose=args.verbose, workers=args.workers, init_from=args.init,
     )
     out = args.out or f"results/{args.env_id}/{args.algo}-seed{args.seed}"
     print(f"trained {args.algo.upper()} on {args.env_id} for {rec['timesteps']} steps in {rec['wall_s']:.1f} s")

@@ -19,6 +19,16 @@ each.  Controllers (``predict`` told the env's announced ``info["Ra"]``):
 * ``zero after the first stage``: the same scheduled LQG until the first step, no control
   after (how fast conduction is lost without control).
 
+``--cases local`` gives the learners' class instead (or as well: ``--cases lqg,local``): the
+static local law designed at each Ra (``ProportionalController.local_design(env,
+Ra_design=...)``), switched by :class:`~flowenvs.controllers.ScheduledLaw`, on the raw
+readings and with the plane means of the readings removed (``remove_mean``: the uniform
+conduction transient after a step otherwise drives every actuator point into the bound at
+once, which after the env's mean removal applies nothing), and the first design kept (means
+removed).  ``--model DIR`` runs a trained model unchanged through the ramp, ``--schedule-models
+1e4=DIR,1.5e4=DIR2`` trained models switched by Ra (a learner per stage, for example from a
+curriculum in Ra: baselines/configs/curriculum).
+
 A Ra step is a step of the wall temperature difference: the interior keeps its old
 temperature, so a conduction transient (a thermal layer growing from each wall, decaying on
 the diffusion time d^2/kappa) follows every step and Nu - 1 is not a measure of convection
@@ -51,6 +61,7 @@ markdown table.  Results and cost: docs/onset-map.md ("From a suppressed state u
     python scripts/rbc_schedule_ramp.py                                        # 1e4 -> 7e4: held
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5 \
         --stage-time 0.2 --n-act 48                                            # held to 9e4
+    python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4 --dt 4e-4 --cases local   # the local law: 2e4
 """
 
 from __future__ import annotations
@@ -87,8 +98,24 @@ def parse(argv=None):
                     help="grid, step and control interval of the last Ra's preset (overrides the three above)")
     ap.add_argument("--n-act", type=int, default=None, help="actuator and sensor points (default: the env's)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cases", default="lqg",
+                    help="comma-separated families of rows: lqg (the three LQG rows), local (the static local law "
+                         "designed at each Ra, scheduled, and its first design kept)")
+    ap.add_argument("--model", action="append", default=[], metavar="DIR",
+                    help="a trained model (results folder) kept through the whole ramp: one row each (repeatable)")
+    ap.add_argument("--schedule-models", action="append", default=[], metavar="RA=DIR,RA=DIR...",
+                    help="trained models switched by Ra (the one of nearest log Ra acts): one row each (repeatable)")
     ap.add_argument("--out", default="results/rbc/schedule_ramp")
     a = ap.parse_args(argv)
+    a.families = [c.strip() for c in a.cases.split(",") if c.strip()]
+    bad = sorted(set(a.families) - {"lqg", "local"})
+    if bad or not (a.families or a.model or a.schedule_models):
+        ap.error(f"--cases takes lqg and local (got {a.cases!r}); give at least one case")
+    try:
+        a.schedules = [{float(r): d for r, d in (item.split("=", 1) for item in sm.split(",") if item.strip())}
+                       for sm in a.schedule_models]
+    except ValueError:
+        ap.error(f"--schedule-models must be RA=DIR pairs separated by commas, got {a.schedule_models!r}")
     try:
         a.ras = [float(s) for s in a.ra.split(",") if s.strip()]
     except ValueError:
@@ -193,21 +220,51 @@ def stages(rec, a, starts):
     return rows, held_to
 
 
+def build_cases(a, env, starts):
+    """``[(name, make agent, cut_after)]`` of the rows asked for (``--cases``, ``--model``,
+    ``--schedule-models``)."""
+    from flowenvs.controllers import LQGController, ProportionalController, ScheduledLaw, ScheduledLQG
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    cases = []
+    if "lqg" in a.families:
+        t0 = time.time()
+        designs = [LQGController.from_env(env, Ra_design=r) for r in a.ras]
+        print(f"{len(designs)} LQG designs: {time.time() - t0:.0f} s")
+        cases += [
+            ("scheduled", lambda: ScheduledLQG(designs, Ra=a.ras[0]), None),
+            ("first design kept", lambda: ScheduledLQG(designs[:1], Ra=a.ras[0]), None),
+            ("zero after the first stage", lambda: ScheduledLQG(designs, Ra=a.ras[0]), float(starts[0])),
+        ]
+    if "local" in a.families:
+        t0 = time.time()
+        laws = {r: ProportionalController.local_design(env, Ra_design=r) for r in a.ras}
+        print(f"{len(laws)} local-law designs: {time.time() - t0:.0f} s; gains "
+              + ", ".join(f"{r:g}: ({', '.join(f'{g:.1f}' for g in c.gains)}) sigma {c.sigma_plant:+.1f}"
+                          for r, c in laws.items()))
+        flat = {r: ProportionalController.from_env(env, gains=c.gains, remove_mean=True) for r, c in laws.items()}
+        cases += [
+            ("local law scheduled", lambda: ScheduledLaw(laws, Ra=a.ras[0]), None),
+            ("local law scheduled, plane means removed", lambda: ScheduledLaw(flat, Ra=a.ras[0]), None),
+            ("local law, first design kept, plane means removed",
+             lambda: ScheduledLaw({a.ras[0]: flat[a.ras[0]]}, Ra=a.ras[0]), None),
+        ]
+    for d in a.model:
+        agent = SB3Agent.load(d, env=env)
+        cases.append((f"kept: {Path(d).name}", lambda agent=agent: ScheduledLaw({a.ras[0]: agent}, Ra=a.ras[0]), None))
+    for table in a.schedules:
+        agents = {r: SB3Agent.load(d, env=env) for r, d in table.items()}
+        name = "scheduled: " + ", ".join(f"{r:g} {Path(d).name}" for r, d in sorted(table.items()))
+        cases.append((name, lambda agents=agents: ScheduledLaw(agents, Ra=a.ras[0]), None))
+    return cases
+
+
 def main(argv=None):
     a = parse(argv)
-    from flowenvs.controllers import LQGController, ScheduledLQG
-
     env, kw, starts = make_env(a)
     print(f"grid {kw['nx']} x {kw['nz']}, dt {kw['dt']:g}, control interval {kw['control_interval']}, "
           f"n_act {env.unwrapped.config.n_act}; stages {a.ras} ending at t = {np.round(starts, 4).tolist()}")
-    t0 = time.time()
-    designs = [LQGController.from_env(env, Ra_design=r) for r in a.ras]
-    print(f"{len(designs)} LQG designs: {time.time() - t0:.0f} s")
-    cases = [
-        ("scheduled", lambda: ScheduledLQG(designs, Ra=a.ras[0]), None),
-        ("first design kept", lambda: ScheduledLQG(designs[:1], Ra=a.ras[0]), None),
-        ("zero after the first stage", lambda: ScheduledLQG(designs, Ra=a.ras[0]), float(starts[0])),
-    ]
+    cases = build_cases(a, env, starts)
     out = dict(ra=a.ras, starts=starts.tolist(), grid=[kw["nx"], kw["nz"]], dt=kw["dt"],
                control_interval=kw["control_interval"], n_act=env.unwrapped.config.n_act, seed=a.seed, cases={})
     for name, make, cut in cases:

@@ -216,6 +216,56 @@ def test_every_id_has_a_training_config(env_id):
             assert (hp["n_steps"] * rows) % hp["batch_size"] == 0
 
 
+def test_warm_start_continues_the_source_law(tiny_model, tmp_path):
+    """``init_from``: the new run starts from the source's policy and normalisation (the same
+    deterministic actions on the same raw observations before any update), records its source,
+    and refuses a source that does not fit."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from flowenvs.envs.sb3 import make_sb3_vec_env
+
+    train = _train_module()
+    src, _ = tiny_model
+    old = PPO.load(str(src / "model.zip"))
+    with open(src / "vecnormalize.pkl", "rb") as fh:
+        stats = pickle.load(fh)
+    venv = VecNormalize(make_sb3_vec_env("RBCLinear-v0", num_envs=2))
+    hp = train.build_hyperparams(train.load_config("RBCLinear-v0", "ppo")["hyperparams"], venv.action_space)
+    hp.pop("policy")
+    model = PPO("MlpPolicy", venv, seed=5, **hp)
+    obs = np.random.default_rng(0).standard_normal((16,) + venv.observation_space.shape).astype(np.float32)
+    before = model.predict(obs, deterministic=True)[0]
+    rec = train.warm_start(model, venv, src, "ppo")
+    want = old.predict(stats.normalize_obs(obs), deterministic=True)[0]
+    got = model.predict(venv.normalize_obs(obs), deterministic=True)[0]
+    np.testing.assert_array_equal(got, want)
+    assert not np.allclose(before, want)  # a fresh policy acts otherwise: the copy did something
+    np.testing.assert_array_equal(venv.obs_rms.var, stats.obs_rms.var)
+    assert rec["path"] == str(src) and rec["timesteps"] == 256 and rec["seed"] == 1
+
+    with pytest.raises(ValueError, match="trained with 'ppo'"):
+        train.warm_start(model, venv, src, "ars")
+    other = PPO("MlpPolicy", venv, seed=5, **{**hp, "policy_kwargs": {"net_arch": [8]}})
+    with pytest.raises(ValueError, match="does not match"):
+        train.warm_start(other, venv, src, "ppo")
+    with pytest.raises(ValueError, match="has vecnormalize.pkl"):
+        train.warm_start(PPO("MlpPolicy", venv.venv, seed=5, **hp), venv.venv, src, "ppo")
+    with pytest.raises(FileNotFoundError, match="results folder"):
+        train.warm_start(model, venv, tmp_path, "ppo")
+    venv.close()
+
+    import shutil
+
+    import yaml
+
+    shutil.copytree(src, tmp_path / "src-seed1")
+    out = tmp_path / "continued"
+    train.train("RBCLinear-v0", "ppo", timesteps=128, seed=1, num_envs=2, out=out, progress=False,
+                eval_episodes=0, init_from=str(tmp_path / "src-seed{seed}"))
+    assert yaml.safe_load((out / "config.yaml").read_text())["init_from"]["path"] == str(tmp_path / "src-seed1")
+
+
 @pytest.mark.parametrize("algo", ["sac", "td3", "ars"])
 def test_off_policy_configs_build_and_train(algo, tmp_path):
     pytest.importorskip("stable_baselines3")

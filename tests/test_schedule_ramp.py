@@ -1,11 +1,18 @@
 """The gain-scheduled route to high Ra (scripts/rbc_schedule_ramp.py, issue 10): conduction
 brought back from the rolls at Ra 1e4 is held by the scheduled LQG through Ra steps, while
-the design of the first Ra, not switched, loses it once Ra is well above that design's."""
+the design of the first Ra, not switched, loses it once Ra is well above that design's; the
+same for the static local law of the learners' class (``ScheduledLaw``), whose readings must
+then lose their plane means (``remove_mean``)."""
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
+import gymnasium as gym
 import numpy as np
 import pytest
+
+import flowenvs  # noqa: F401
 from repo_scripts import load_script
 
 
@@ -62,3 +69,66 @@ def test_scheduled_lqg_holds_through_a_ra_step_the_first_design_does_not(ramp, t
     zero = out["cases"]["zero after the first stage"]
     assert zero["held_to"] == 1e4 and zero["stages"][1]["ke"] > 1e-2  # lost at 1.5e4 without control
     assert (tmp_path / "schedule_ramp.png").exists()
+
+
+def test_plane_means_removed_change_only_saturated_actions():
+    """``remove_mean``: the law of the fluctuations.  Unsaturated, a uniform offset of the readings
+    shifts the action by the uniform -sum(K_i c_i) / theta_max, which the env's mean removal takes
+    out again (the same applied wall temperature); where the offset saturates every point, the raw
+    law applies nothing after the mean removal and the law of the fluctuations is unchanged."""
+    from flowenvs.controllers import ProportionalController
+
+    env = gym.make("RBCSuppress-v0")
+    K = np.array([12.0, 34.0, 13.0])
+    raw = ProportionalController.from_env(env, gains=K)
+    flat = ProportionalController.from_env(env, gains=K, remove_mean=True)
+    rng = np.random.default_rng(3)
+    f = 1e-3 * rng.standard_normal((2,) + env.observation_space.shape)
+    f -= f.mean(axis=2, keepdims=True)
+    c = np.array([2e-3, -1e-3, 5e-4])[None, :, None]
+    a_flat, a_raw, a_f = flat.predict(f + c)[0], raw.predict(f + c)[0], raw.predict(f)[0]
+    np.testing.assert_allclose(a_flat, a_f, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(a_raw - a_f, -(K @ c[0, :, 0]) / env.unwrapped.config.theta_max, rtol=1e-4, atol=1e-7)
+    big = f + 10 * np.abs(c).max() * 100  # every point beyond the bound
+    assert np.all(raw.predict(big)[0] == -1.0)
+    np.testing.assert_allclose(flat.predict(big)[0], a_f, rtol=0, atol=1e-7)
+    assert "remove_mean=True" in repr(flat)
+
+
+def test_scheduled_law_switches_to_the_nearest_log_ra():
+    from flowenvs.controllers import ProportionalController, ScheduledLaw
+
+    env = gym.make("RBCSuppress-v0")
+    lo, hi = (ProportionalController.from_env(env, gain=g) for g in (1.0, 5.0))
+    s = ScheduledLaw({2e4: hi, 1e4: lo}, Ra=1e4)
+    obs = np.full(env.observation_space.shape, 1e-3)
+    assert s.active is lo and s.predict(obs)[0][0] == pytest.approx(-1e-3 / 1.5)
+    s.set_rayleigh(1.41e4)  # below sqrt(1e4 * 2e4) = 1.414e4
+    assert s.active is lo
+    s.set_rayleigh(1.42e4)
+    assert s.active is hi and s.predict(obs)[0][0] == pytest.approx(-5e-3 / 1.5)
+    with pytest.raises(ValueError, match="at least one"):
+        ScheduledLaw({}, Ra=1e4)
+    with pytest.raises(ValueError, match="keeps an estimator"):
+        ScheduledLaw({1e4: SimpleNamespace(estimator_memory=lambda: None)}, Ra=1e4)
+    with pytest.raises(ValueError, match="positive and finite"):
+        s.set_rayleigh(-1.0)
+
+
+def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
+    """The learners' class along the report's route (rolls at 1e4 -> 1.5e4 -> 2e4, 64 x 33 at the
+    learners' control time 2e-3; about 35 s).  Measured 2026-12-24: the law designed at each Ra
+    with the plane means of its readings removed ends the stages at KE / KE_0 = 9.2e-21, 1.4e-16,
+    1.6e-14 (Nu - 1 = 5.3e-14 at the end), its action below 3e-7 of the bound after the first
+    stage; the same laws on the raw readings saturate every point in the conduction transient
+    of the first Ra step (so apply nothing) and are lost at 2e4 (KE / KE_0 = 2.1); the 1e4 design
+    kept, means removed, is lost at 2e4 (0.78), where it is linearly unstable."""
+    out = ramp.main(["--ra", "1e4,1.5e4,2e4", "--dt", "4e-4", "--cases", "local", "--out", str(tmp_path)])
+    flat = out["cases"]["local law scheduled, plane means removed"]
+    assert flat["held_to"] == 2e4 and flat["stages"][-1]["held_map"]
+    assert flat["stages"][-1]["ke"] < 1e-13 and abs(flat["stages"][-1]["dnu"]) < 2e-13
+    assert max(r["amax"] for r in flat["stages"][1:]) < 1e-6
+    raw = out["cases"]["local law scheduled"]
+    assert raw["stages"][1]["amax"] >= 1.0 and raw["stages"][2]["ke"] > 1.0
+    kept = out["cases"]["local law, first design kept, plane means removed"]
+    assert kept["held_to"] == 1.5e4 and kept["stages"][2]["ke"] > 0.1

@@ -5,7 +5,9 @@
 # `env_kwargs` override the defaults; every other key goes to the SB3 constructor
 # (policy_kwargs.activation_fn by name: tanh, relu, elu, leaky_relu; TD3/SAC
 # action_noise as {type: normal|ornstein_uhlenbeck, sigma: S}).  `vecnormalize: false`
-# trains without it; its `gamma` defaults to the algorithm's.
+# trains without it; its `gamma` defaults to the algorithm's.  `init_from: DIR` (top level
+# or in a section; relative to this file, `{seed}` replaced by the training seed) starts
+# the policy and its normalisation statistics from an earlier run (train.py's warm_start).
 #
 # PPO is tuned (seeds 0-2 at 30k steps: mean return 0.42-0.63 times that of zero control
 # on held-out initial states, about 15-25 s on 2 busy cores; LQG: 0.27).  The small

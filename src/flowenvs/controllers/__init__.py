@@ -2,10 +2,11 @@
 
 from .base import Controller, ZeroController, resample_periodic
 from .lqg import LQGController
-from .scheduled_lqg import ScheduledLQG
+from .scheduled_lqg import ScheduledLaw, ScheduledLQG
 from .opposition import OppositionControl
 from .proportional import ProportionalController
 from .travelling_wave import TravellingWave
 
-__all__ = ["Controller", "ZeroController", "ProportionalController", "LQGController", "ScheduledLQG", "TravellingWave",
+__all__ = ["Controller", "ZeroController", "ProportionalController", "LQGController", "ScheduledLQG", "ScheduledLaw",
+           "TravellingWave",
            "OppositionControl", "resample_periodic"]

@@ -158,3 +158,58 @@ class ScheduledLQG(Controller):
 
     def act(self, obs, episode_start):
         return self.active.act(obs, episode_start)
+
+
+class ScheduledLaw:
+    """A table of memoryless agents over Ra, switched as :class:`ScheduledLQG` switches its
+    designs: :meth:`set_rayleigh` (the env's announced ``info["Ra"]``) picks the agent of
+    nearest ``log Ra``.
+
+    For static laws (:class:`~flowenvs.controllers.ProportionalController`, the local law of
+    ``ProportionalController.local_design(env, Ra_design=...)``, or trained shared policies
+    without history, one per Ra of a curriculum), whose action depends on the observation
+    alone: nothing is carried over at a switch, and the temperature unit of a Ra step needs
+    no conversion (each law reads the observation in the units the env gives).  Agents with
+    memory (an estimator, a history of readings) are refused; use :class:`ScheduledLQG` for LQG designs.
+
+    Parameters
+    ----------
+    table : mapping of Ra to agent
+        The agents, each with the SB3 ``predict`` signature, for one env.
+    Ra : float
+        The Rayleigh number now.
+    """
+
+    def __init__(self, table, Ra):
+        if not table:
+            raise ValueError("ScheduledLaw needs at least one agent")
+        items = sorted((float(r), a) for r, a in dict(table).items())
+        if any(not (np.isfinite(r) and r > 0) for r, _ in items):
+            raise ValueError(f"ScheduledLaw: the Ra of the table must be positive, got {[r for r, _ in items]}")
+        for r, a in items:
+            if callable(getattr(a, "estimator_memory", None)):
+                raise ValueError(f"ScheduledLaw: the agent at Ra {r:g} keeps an estimator (use ScheduledLQG)")
+            if getattr(getattr(a, "view", None), "history", 1) > 1:
+                raise ValueError(f"ScheduledLaw: the agent at Ra {r:g} keeps a history of readings")
+        self.Ra_table = np.array([r for r, _ in items])
+        self.agents = [a for _, a in items]
+        self.Ra = None
+        self.set_rayleigh(Ra)
+
+    def set_rayleigh(self, Ra) -> None:
+        """Announce the plant's Rayleigh number ``Ra``; switches to the agent of nearest log Ra."""
+        Ra = float(Ra)
+        if not (np.isfinite(Ra) and Ra > 0):
+            raise ValueError(f"Ra must be positive and finite, got {Ra!r}")
+        self.Ra = Ra
+        self.active = self.agents[int(np.argmin(np.abs(np.log(self.Ra_table) - np.log(Ra))))]
+
+    def reset(self, seed=None) -> None:
+        for a in self.agents:
+            a.reset()
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        return self.active.predict(observation, state=state, episode_start=episode_start, deterministic=deterministic)
+
+    def __repr__(self) -> str:
+        return f"ScheduledLaw(Ra={self.Ra_table.tolist()}, now {self.Ra:g})"
