@@ -22,12 +22,13 @@ each.  Controllers (``predict`` told the env's announced ``info["Ra"]``):
 ``--cases local`` gives the learners' class instead (or as well: ``--cases lqg,local``): the
 static local law designed at each Ra (``ProportionalController.local_design(env,
 Ra_design=...)``), switched by :class:`~flowenvs.controllers.ScheduledLaw`, on the raw
-readings and with the plane means of the readings removed (``remove_mean``: the uniform
+readings and with the plane means of the readings removed (``ScheduledLaw(remove_mean=True)``: the uniform
 conduction transient after a step otherwise drives every actuator point into the bound at
 once, which after the env's mean removal applies nothing), and the first design kept (means
 removed).  ``--model DIR`` runs a trained model unchanged through the ramp, ``--schedule-models
 1e4=DIR,1.5e4=DIR2`` trained models switched by Ra (a learner per stage, for example from a
-curriculum in Ra: baselines/configs/curriculum).
+curriculum in Ra: baselines/configs/curriculum); each on the raw readings and with their plane
+means removed.
 
 A Ra step is a step of the wall temperature difference: the interior keeps its old
 temperature, so a conduction transient (a thermal layer growing from each wall, decaying on
@@ -242,20 +243,19 @@ def build_cases(a, env, starts):
         print(f"{len(laws)} local-law designs: {time.time() - t0:.0f} s; gains "
               + ", ".join(f"{r:g}: ({', '.join(f'{g:.1f}' for g in c.gains)}) sigma {c.sigma_plant:+.1f}"
                           for r, c in laws.items()))
-        flat = {r: ProportionalController.from_env(env, gains=c.gains, remove_mean=True) for r, c in laws.items()}
         cases += [
             ("local law scheduled", lambda: ScheduledLaw(laws, Ra=a.ras[0]), None),
-            ("local law scheduled, plane means removed", lambda: ScheduledLaw(flat, Ra=a.ras[0]), None),
+            ("local law scheduled, plane means removed", lambda: ScheduledLaw(laws, Ra=a.ras[0], remove_mean=True), None),
             ("local law, first design kept, plane means removed",
-             lambda: ScheduledLaw({a.ras[0]: flat[a.ras[0]]}, Ra=a.ras[0]), None),
+             lambda: ScheduledLaw({a.ras[0]: laws[a.ras[0]]}, Ra=a.ras[0], remove_mean=True), None),
         ]
-    for d in a.model:
-        agent = SB3Agent.load(d, env=env)
-        cases.append((f"kept: {Path(d).name}", lambda agent=agent: ScheduledLaw({a.ras[0]: agent}, Ra=a.ras[0]), None))
-    for table in a.schedules:
+    tables = [({a.ras[0]: d}, "kept: " + Path(d).name) for d in a.model]
+    tables += [(t, "scheduled: " + ", ".join(f"{r:g} {Path(d).name}" for r, d in sorted(t.items()))) for t in a.schedules]
+    for table, name in tables:
         agents = {r: SB3Agent.load(d, env=env) for r, d in table.items()}
-        name = "scheduled: " + ", ".join(f"{r:g} {Path(d).name}" for r, d in sorted(table.items()))
-        cases.append((name, lambda agents=agents: ScheduledLaw(agents, Ra=a.ras[0]), None))
+        for rm in (False, True):
+            cases.append((name + (", plane means removed" if rm else ""),
+                          lambda agents=agents, rm=rm: ScheduledLaw(agents, Ra=a.ras[0], remove_mean=rm), None))
     return cases
 
 

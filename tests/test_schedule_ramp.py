@@ -72,24 +72,26 @@ def test_scheduled_lqg_holds_through_a_ra_step_the_first_design_does_not(ramp, t
 
 
 def test_plane_means_removed_change_only_saturated_actions():
-    """``remove_mean``: the law of the fluctuations.  Unsaturated, a uniform offset of the readings
-    shifts the action by the uniform -sum(K_i c_i) / theta_max, which the env's mean removal takes
-    out again (the same applied wall temperature); where the offset saturates every point, the raw
-    law applies nothing after the mean removal and the law of the fluctuations is unchanged."""
-    from flowenvs.controllers import ProportionalController
+    """``ScheduledLaw(remove_mean=True)``: the law of the fluctuations.  Unsaturated, a uniform
+    offset of the readings shifts the raw law's action by the uniform -sum(K_i c_i) / theta_max,
+    which the env's mean removal takes out again (the same applied wall temperature); where the
+    offset saturates every point, the raw law applies nothing after the mean removal and the law
+    of the fluctuations is unchanged."""
+    from flowenvs.controllers import ProportionalController, ScheduledLaw
 
     env = gym.make("RBCSuppress-v0")
     K = np.array([12.0, 34.0, 13.0])
-    raw = ProportionalController.from_env(env, gains=K)
-    flat = ProportionalController.from_env(env, gains=K, remove_mean=True)
+    law = ProportionalController.from_env(env, gains=K)
+    raw, flat = ScheduledLaw({1e4: law}, Ra=1e4), ScheduledLaw({1e4: law}, Ra=1e4, remove_mean=True)
     rng = np.random.default_rng(3)
     f = 1e-3 * rng.standard_normal((2,) + env.observation_space.shape)
     f -= f.mean(axis=2, keepdims=True)
     c = np.array([2e-3, -1e-3, 5e-4])[None, :, None]
-    a_flat, a_raw, a_f = flat.predict(f + c)[0], raw.predict(f + c)[0], raw.predict(f)[0]
+    a_flat, a_raw, a_f = flat.predict(f + c)[0], raw.predict(f + c)[0], law.predict(f)[0]
     np.testing.assert_allclose(a_flat, a_f, rtol=0, atol=1e-7)
     np.testing.assert_allclose(a_raw - a_f, -(K @ c[0, :, 0]) / env.unwrapped.config.theta_max, rtol=1e-4, atol=1e-7)
-    big = f + 10 * np.abs(c).max() * 100  # every point beyond the bound
+    np.testing.assert_allclose(flat.predict((f + c)[0])[0], a_f[0], rtol=0, atol=1e-7)  # one observation
+    big = f + 2.0  # every point beyond the bound
     assert np.all(raw.predict(big)[0] == -1.0)
     np.testing.assert_allclose(flat.predict(big)[0], a_f, rtol=0, atol=1e-7)
     assert "remove_mean=True" in repr(flat)

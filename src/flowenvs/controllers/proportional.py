@@ -40,20 +40,11 @@ class ProportionalController(Controller):
     gains : sequence of float, optional
         One gain per sensor plane (then ``gain`` and ``plane`` are not used; pass
         ``gain=0, plane=0``, or build with ``from_env(env, gains=...)``).
-    remove_mean : bool
-        Subtract each plane's horizontal mean from its readings first, so that only their
-        fluctuations are fed back.  The env removes the mean of the applied wall temperature
-        anyway, so this changes the action only where it saturates: a large uniform reading
-        (the conduction transient after a step of Ra, ``ra_schedule``) otherwise drives every
-        point into the bound together, and what is left after the mean is removed is nothing.
-        Default False (the law as the learners represent it).
     """
 
-    def __init__(self, gain: float, plane: int, obs_shape, action_shape, theta_max: float, gains=None,
-                 remove_mean: bool = False):
+    def __init__(self, gain: float, plane: int, obs_shape, action_shape, theta_max: float, gains=None):
         if not theta_max > 0:
             raise ValueError(f"theta_max must be positive, got {theta_max!r}")
-        self.remove_mean = bool(remove_mean)
         self.obs_shape = tuple(obs_shape)
         self.action_shape = tuple(action_shape)
         self.theta_max = float(theta_max)
@@ -70,11 +61,9 @@ class ProportionalController(Controller):
         self.gains, self.gain, self.plane = None, float(gain), int(plane)
 
     @classmethod
-    def from_env(cls, env, gain: float = 1.0, plane: int | None = None, z_s: float | None = None, gains=None,
-                 remove_mean: bool = False):
+    def from_env(cls, env, gain: float = 1.0, plane: int | None = None, z_s: float | None = None, gains=None):
         """Build from an env's public parameters; ``z_s`` picks the nearest sensor plane
-        (default the mid plane 0.5); ``gains``: one gain per sensor plane instead;
-        ``remove_mean``: see the class."""
+        (default the mid plane 0.5); ``gains``: one gain per sensor plane instead."""
         u = getattr(env, "unwrapped", env)
         cfg = getattr(u, "config", u)
         obs_space = getattr(u, "single_observation_space", u.observation_space)
@@ -82,18 +71,17 @@ class ProportionalController(Controller):
         if gains is not None:
             if plane is not None or z_s is not None:
                 raise ValueError("give either gains (one per plane) or a plane / z_s, not both")
-            return cls(0.0, 0, obs_space.shape, act_space.shape, cfg.theta_max, gains=gains, remove_mean=remove_mean)
+            return cls(0.0, 0, obs_space.shape, act_space.shape, cfg.theta_max, gains=gains)
         heights = np.asarray(cfg.sensor_heights, dtype=float)
         if plane is None:
             target = 0.5 if z_s is None else float(z_s)
             plane = int(np.argmin(np.abs(heights - target)))
             if abs(heights[plane] - target) > 1e-9:
                 raise ValueError(f"no sensor plane at z={target}; the env has {tuple(heights)}")
-        return cls(gain, plane, obs_space.shape, act_space.shape, cfg.theta_max, remove_mean=remove_mean)
+        return cls(gain, plane, obs_space.shape, act_space.shape, cfg.theta_max)
 
     @classmethod
-    def local_design(cls, env, model_nz: int | None = 17, maxiter: int = 400, starts=None, Ra_design=None,
-                     remove_mean: bool = False):
+    def local_design(cls, env, model_nz: int | None = 17, maxiter: int = 400, starts=None, Ra_design=None):
         """The static local law (one gain per sensor plane, the same at every point) designed
         for the env's plant at its own Ra (or at ``Ra_design``, for a schedule in Ra): the gains
         minimising the largest closed-loop growth rate of the conduction state over the
@@ -102,7 +90,6 @@ class ProportionalController(Controller):
         discrete linear model of each |k| (:func:`~flowenvs.linear.rbc_statespace.discrete_model`:
         the solver step, the scheme, the sample-and-hold over the control interval) with
         ``model_nz`` Chebyshev nodes (default 17, the reduced LQG's; ``None``: the plant's).
-        ``remove_mean``: see the class (the design is that of the nonzero wavenumbers either way).
 
         Returns the controller, with ``design`` (the :class:`~flowenvs.linear.rbc_design.LocalLawDesign`
         on the design models), ``sigma_plant`` (the largest growth rate of the law on the
@@ -139,14 +126,12 @@ class ProportionalController(Controller):
 
         dt_env = p.dt * cfg.control_interval
         design = design_local_law(models(p.nz if model_nz is None else int(model_nz)), dt_env, starts=starts, maxiter=maxiter)
-        c = cls.from_env(env, gains=design.gains, remove_mean=remove_mean)
+        c = cls.from_env(env, gains=design.gains)
         c.design, c.k_design, c.Ra_design = design, ks, Ra
         c.sigma_plant = design.sigma_max if model_nz is None else float(local_law_growth(models(p.nz), design.gains, dt_env).max())
         return c
 
     def act(self, obs, episode_start):
-        if self.remove_mean:
-            obs = obs - obs.mean(axis=tuple(range(2, obs.ndim)), keepdims=True)
         if self.gains is not None:
             s = np.tensordot(self.gains, obs, axes=([0], [1]))  # (B, *points)
             return -resample_periodic(s, self.action_shape) / self.theta_max
@@ -155,7 +140,6 @@ class ProportionalController(Controller):
         return -self.gain * s / self.theta_max
 
     def __repr__(self) -> str:
-        extra = ", remove_mean=True" if self.remove_mean else ""
         if self.gains is not None:
-            return f"ProportionalController(gains={tuple(float(g) for g in self.gains)}{extra})"
-        return f"ProportionalController(gain={self.gain:g}, plane={self.plane}{extra})"
+            return f"ProportionalController(gains={tuple(float(g) for g in self.gains)})"
+        return f"ProportionalController(gain={self.gain:g}, plane={self.plane})"

@@ -170,7 +170,9 @@ class ScheduledLaw:
     without history, one per Ra of a curriculum), whose action depends on the observation
     alone: nothing is carried over at a switch, and the temperature unit of a Ra step needs
     no conversion (each law reads the observation in the units the env gives).  Agents with
-    memory (an estimator, a history of readings) are refused; use :class:`ScheduledLQG` for LQG designs.
+    memory (an estimator, a history of readings) are refused; use :class:`ScheduledLQG` for
+    LQG designs.  A table of one agent runs that agent unchanged (with ``remove_mean`` if
+    asked).
 
     Parameters
     ----------
@@ -178,9 +180,16 @@ class ScheduledLaw:
         The agents, each with the SB3 ``predict`` signature, for one env.
     Ra : float
         The Rayleigh number now.
+    remove_mean : bool
+        Subtract each sensor plane's horizontal mean from the readings before the agent sees
+        them, so that only their fluctuations are fed back.  The env removes the mean of the
+        applied wall temperature anyway, so this changes the action only where it saturates:
+        the large uniform reading of the conduction transient after a step of Ra
+        (``ra_schedule``) otherwise drives every actuator point into the bound at once, and
+        what is left after the env's mean removal is nothing.  Default False.
     """
 
-    def __init__(self, table, Ra):
+    def __init__(self, table, Ra, remove_mean: bool = False):
         if not table:
             raise ValueError("ScheduledLaw needs at least one agent")
         items = sorted((float(r), a) for r, a in dict(table).items())
@@ -193,6 +202,7 @@ class ScheduledLaw:
                 raise ValueError(f"ScheduledLaw: the agent at Ra {r:g} keeps a history of readings")
         self.Ra_table = np.array([r for r, _ in items])
         self.agents = [a for _, a in items]
+        self.remove_mean = bool(remove_mean)
         self.Ra = None
         self.set_rayleigh(Ra)
 
@@ -209,7 +219,14 @@ class ScheduledLaw:
             a.reset()
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        """The active agent's ``predict`` (on the readings less their plane means with
+        ``remove_mean``; the observation is ``(planes, points...)`` or a batch of them)."""
+        if self.remove_mean:
+            obs = np.asarray(observation)
+            lead = obs.ndim - len(self.active.obs_shape)  # 0: one observation, 1: a batch
+            observation = obs - obs.mean(axis=tuple(range(lead + 1, obs.ndim)), keepdims=True)
         return self.active.predict(observation, state=state, episode_start=episode_start, deterministic=deterministic)
 
     def __repr__(self) -> str:
-        return f"ScheduledLaw(Ra={self.Ra_table.tolist()}, now {self.Ra:g})"
+        extra = ", remove_mean=True" if self.remove_mean else ""
+        return f"ScheduledLaw(Ra={self.Ra_table.tolist()}, now {self.Ra:g}{extra})"
