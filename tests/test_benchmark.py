@@ -216,6 +216,20 @@ def test_every_id_has_a_training_config(env_id):
             assert (hp["n_steps"] * rows) % hp["batch_size"] == 0
 
 
+def test_shipped_specialists_of_another_ra_are_left_out():
+    """A shipped learner whose training named an Ra (a curriculum stage) joins only benchmarks of
+    envs at that Ra; learners trained at the id's default run at any Ra."""
+    from types import SimpleNamespace
+
+    from flowenvs.benchmark_episodes import ra_matches
+
+    at = lambda ra: SimpleNamespace(unwrapped=SimpleNamespace(config=SimpleNamespace(Ra=ra)))  # noqa: E731
+    assert ra_matches({"env_kwargs": {}}, at(1e4)) and ra_matches({}, at(3e4))
+    assert not ra_matches({"env_kwargs": {"Ra": 1.5e4}}, at(1e4))
+    assert ra_matches({"env_kwargs": {"Ra": 15000.0}}, at(1.5e4))
+    assert ra_matches({"env_kwargs": {"Ra": 1.5e4}}, SimpleNamespace(config=SimpleNamespace()))  # a channel env
+
+
 def test_warm_start_continues_the_source_law(tiny_model, tmp_path):
     """``init_from``: the new run starts from the source's policy and normalisation (the same
     deterministic actions on the same raw observations before any update), records its source,

@@ -14,7 +14,7 @@ from .agents import CHANNEL_ONLY  # the other agents apply to every env whose fa
 # an agent whose factory raises for an env is skipped, with a note when it was asked for by name
 
 __all__ = ["SHIPPED_MODELS", "EVAL_KW", "QUICK", "QUICK_SEEDS", "NU_THRESHOLD", "EPISODE_KEYS", "is_channel", "find_models",
-           "agents_for", "agent_budget", "rollout", "episode_metrics", "jsonable"]
+           "ra_matches", "agents_for", "agent_budget", "rollout", "episode_metrics", "jsonable"]
 
 SHIPPED_MODELS = Path(__file__).resolve().parent / "models"
 """The trained models that ship with the package (``<ENV_ID>/<run>/model.zip`` and the
@@ -99,8 +99,10 @@ def agents_for(env_id, env, args, notes: list) -> dict:
             if args.agent:
                 notes.append(f"{env_id}: agent {name} skipped ({type(e).__name__}: {e})")
     paths = [Path(p) for p in (args.model or [])]
+    shipped = set()
     if not getattr(args, "no_shipped", False):
-        paths += find_models(SHIPPED_MODELS, env_id)
+        shipped = set(find_models(SHIPPED_MODELS, env_id))
+        paths += sorted(shipped)
     if args.results:
         paths += find_models(args.results, env_id)
     seen = set()
@@ -124,11 +126,23 @@ def agents_for(env_id, env, args, notes: list) -> dict:
         if trained_on is not None and trained_on != env_id:
             notes.append(f"{env_id}: model {p} skipped (trained on {trained_on})")
             continue
+        if p in shipped and not ra_matches(a.config, env):
+            continue  # a shipped specialist of another Ra (a curriculum stage): run it with --model
+        name = a.name
         name = a.name
         while name in agents:
             name += "'"
         agents[name] = a
     return agents
+
+
+def ra_matches(record: dict, env) -> bool:
+    """Whether a trained model belongs in a benchmark of ``env``: True unless its training named
+    a Rayleigh number (``env_kwargs["Ra"]``, a shipped learner of a curriculum in Ra) other than
+    the env's.  Learners trained at the id's default (no Ra given) run at any Ra."""
+    ra = (record.get("env_kwargs") or {}).get("Ra")
+    env_ra = getattr(getattr(getattr(env, "unwrapped", env), "config", None), "Ra", None)
+    return ra is None or env_ra is None or math.isclose(float(ra), float(env_ra), rel_tol=1e-9)
 
 
 def agent_budget(agent) -> dict | None:
