@@ -39,7 +39,9 @@ kinetic energy at its end relative to that of the start (the rolls): "held" is
 ``KE / KE_0 < 1e-4`` (heat flux and kinetic energy are both quadratic in the amplitude: at
 Ra 1e4, Nu - 1 of about 1.5e-4).  The last stage lasts ``--hold-time`` (default 0.8, long
 enough for the transient to decay below 1e-3 in Nu) and its end also gets the onset map's
-test, Nu - 1 < 1e-3.  Per controller and stage: KE / KE_0 and Nu - 1 at the end of the
+test: Nu - 1 < 1e-3, and not growing (the growth rate of KE over the last quarter of the last
+stage, half of which is the amplitude's, times the stage's length at most 2: an e-fold of the
+amplitude per stage).  Per controller and stage: KE / KE_0 and Nu - 1 at the end of the
 stage, the largest |action| (1 = at the bound), and the largest Ra held (every stage up to
 it held, no divergence).
 
@@ -211,7 +213,11 @@ def stages(rec, a, starts):
         r = dict(Ra=Ra, ke=float(ke[last] / ke0), dnu=float(dnu[last]), amax=float(amax[m].max()), reached=reached)
         r["held"] = bool(reached and r["ke"] < KE_HELD)
         if i + 1 == len(a.ras):
-            r["held_map"] = bool(reached and abs(r["dnu"]) < HELD)
+            t0 = starts[i - 1] if i > 0 else 0.0
+            late = np.flatnonzero(m & (t >= t1 - 0.25 * (t1 - t0)) & (ke > 0))
+            r["ke_rate"] = float(np.polyfit(t[late], np.log(ke[late]), 1)[0]) if late.size >= 3 else float("nan")
+            grows = np.isfinite(r["ke_rate"]) and 0.5 * r["ke_rate"] * (t1 - t0) > 1.0
+            r["held_map"] = bool(reached and abs(r["dnu"]) < HELD and not grows)
         rows.append(r)
     held_to = None
     for r in rows:  # every stage up to it held
@@ -276,8 +282,8 @@ def main(argv=None):
     env.close()
 
     head = " | ".join(f"{r:.3g}" for r in a.ras)
-    print(f"\n| controller | {head} | largest Ra held | Nu - 1 < 1e-3 at the end |")
-    print("|---|" + "---|" * len(a.ras) + "---|---|")
+    print(f"\n| controller | {head} | largest Ra held | KE rate at the end | Nu - 1 < 1e-3 at the end, not growing |")
+    print("|---|" + "---|" * len(a.ras) + "---|---|---|")
     for name, c in out["cases"].items():
         cells = []
         for r in c["stages"]:
@@ -285,9 +291,10 @@ def main(argv=None):
             cells.append(f"**{v}**" if r["held"] else v)
         top = c["stages"][-1]
         print(f"| {name} | " + " | ".join(cells) + f" | {c['held_to'] if c['held_to'] else 'none'} | "
-              f"{'yes' if top.get('held_map') else 'no'} |")
+              f"{top.get('ke_rate', float('nan')):+.1f} | {'yes' if top.get('held_map') else 'no'} |")
     print("(per stage at its end: KE / KE_0 / Nu - 1, in brackets the largest |action| over it, 1 = the bound; "
-          f"bold: held, KE / KE_0 < {KE_HELD:g})")
+          f"bold: held, KE / KE_0 < {KE_HELD:g}; KE rate: d ln KE / dt over the last quarter of the last stage, "
+          "per diffusion time; growing: the amplitude (half that rate) e-folds within the last stage)")
 
     path = Path(a.out)
     path.mkdir(parents=True, exist_ok=True)

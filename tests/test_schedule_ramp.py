@@ -45,6 +45,22 @@ def test_stages_read_each_stage_before_its_step(ramp):
     assert not rows[1]["reached"] and not rows[2]["reached"] and held_to == 1e4
 
 
+@pytest.mark.parametrize("sigma, grows", [(-3.0, False), (0.9, False), (1.1, True)])
+def test_last_stage_growth_is_the_rate_of_ke(ramp, sigma, grows):
+    """The last stage's KE rate is d ln KE / dt over its last quarter (exact for an exponential,
+    KE = e^(2 sigma t)); the end is "held" only if the amplitude e-folds less than once over the
+    stage (sigma x stage length <= 1), however small the KE."""
+    a = ramp.parse(["--ra", "1e4,2e4"])
+    starts = np.array([0.5, 1.5])  # the last stage: t 0.5 - 1.5, length 1
+    t = np.linspace(0.0, 1.5, 61)
+    ke = np.where(t < 0.5, 1.0, 1e-20 * np.exp(2 * sigma * t))
+    rec = dict(t=t.tolist(), Ra=np.where(t < 0.5 + 1e-12, 1e4, 2e4).tolist(), dnu=[1e-12] * t.size,
+               ke=ke.tolist(), amax=[0.0] * t.size, diverged=False)
+    rows, _ = ramp.stages(rec, a, starts)
+    assert rows[-1]["ke_rate"] == pytest.approx(2 * sigma, rel=1e-9)
+    assert rows[-1]["held"] and rows[-1]["held_map"] is (not grows)
+
+
 @pytest.mark.parametrize("argv", [["--ra", "2e4,1e4"], ["--ra", "1e4"], ["--ra", "1e4,x"], ["--grid", "64"],
                                   ["--stage-time", "0"]])
 def test_bad_arguments(ramp, argv):
