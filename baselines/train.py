@@ -56,7 +56,8 @@ TRAIN_SEEDS_FROM = 1_000_000
 ``TRAIN_SEEDS_FROM + 1000 S + i`` (then each member's own stream goes on), so no training
 episode starts where the benchmark's evaluation seeds (0, 1, 2, ...) or this script's
 final evaluation (``10000 + S ...``) do."""
-_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs", "multiagent", "common_starts", "init_from")
+_SECTION_KEYS = ("timesteps", "num_envs", "vecnormalize", "env_kwargs", "multiagent", "common_starts", "init_from",
+                 "init_std")
 
 
 # ----------------------------------------------------------------------------- config
@@ -80,6 +81,7 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
         "multiagent": raw.get("multiagent", None),
         "common_starts": bool(raw.get("common_starts", False)),
         "init_from": raw.get("init_from", None),
+        "init_std": raw.get("init_std", None),
     }
     for k in _SECTION_KEYS:
         if k in sec:
@@ -287,7 +289,7 @@ def _make_vec(env_id: str, n_envs: int, kwargs: dict, multiagent: dict | None):
     return make_sb3_vec_env(env_id, num_envs=n_envs, **kwargs)
 
 
-def warm_start(model, venv, source: str | Path, algo: str) -> dict:
+def warm_start(model, venv, source: str | Path, algo: str, std: float | None = None) -> dict:
     """Start ``model`` from the policy of an earlier run (a curriculum: for example the
     learner trained at Ra 1e4 continued at 1.5e4).
 
@@ -296,8 +298,11 @@ def warm_start(model, venv, source: str | Path, algo: str) -> dict:
     parameters must match ``model``'s (a ``ValueError`` says what differs); its parameters
     replace ``model``'s, and its observation and return statistics those of ``venv`` (a
     ``VecNormalize`` exactly when the source has one), so the first update starts from the
-    source's very law.  Returns the record kept in ``config.yaml`` (the source's path, env
-    kwargs, budget and seed)."""
+    source's very law.  ``std``: the exploration (the action std of a Gaussian policy, PPO's
+    ``log_std``) to restart from instead of the source's; a converged source has little left
+    (PPO then moves its mean by a fraction of that std per update: a few 1e-3 of the action
+    bound).  Returns the record kept in ``config.yaml`` (the source's path, env kwargs, budget
+    and seed, and ``std``)."""
     import pickle
 
     import yaml
@@ -318,6 +323,14 @@ def warm_start(model, venv, source: str | Path, algo: str) -> dict:
     if set(mine) != set(theirs) or any(mine[k].shape != theirs[k].shape for k in mine):
         raise ValueError(f"init_from: the policy of {src} does not match this run's (another policy or net_arch)")
     model.policy.load_state_dict(theirs)
+    if std is not None:
+        log_std = getattr(model.policy, "log_std", None)
+        if log_std is None or not float(std) > 0:
+            raise ValueError(f"init_std needs a positive std and a policy with log_std (PPO), got {std!r}")
+        import torch
+
+        with torch.no_grad():
+            log_std.fill_(float(np.log(float(std))))
     vn_path = src / "vecnormalize.pkl"
     if isinstance(venv, VecNormalize) != vn_path.is_file():
         raise ValueError(f"init_from: {src} {'has' if vn_path.is_file() else 'has no'} vecnormalize.pkl, "
@@ -330,7 +343,7 @@ def warm_start(model, venv, source: str | Path, algo: str) -> dict:
                              f"{stats.obs_rms.mean.shape}, this run's {venv.obs_rms.mean.shape}")
         venv.obs_rms, venv.ret_rms = copy.deepcopy(stats.obs_rms), copy.deepcopy(stats.ret_rms)
     return {"path": str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
-            "seed": rec.get("seed"), "evaluation": rec.get("evaluation")}
+            "seed": rec.get("seed"), "evaluation": rec.get("evaluation"), "std": std}
 
 
 def _common_starts_ars(starts):
@@ -386,12 +399,13 @@ def train(
     env_id: str, algo: str = "ppo", timesteps: int | None = None, seed: int = 0, num_envs: int | None = None,
     out: str | Path | None = None, env_kwargs: dict | None = None, config_path=None, progress: bool = True,
     eval_episodes: int = 8, device: str = "cpu", threads: int = 1, verbose: int = 0, workers: int = 1,
-    init_from: str | Path | None = None,
+    init_from: str | Path | None = None, init_std: float | None = None,
 ) -> dict:
     """Train, save and return the training record (what ``config.yaml`` holds).
 
     ``init_from``: a results folder whose policy the run starts from (:func:`warm_start`;
-    ``{seed}`` in it is replaced by ``seed``), overriding the config's ``init_from``."""
+    ``{seed}`` in it is replaced by ``seed``), overriding the config's ``init_from``; ``init_std``
+    the exploration to restart from (overriding the config's ``init_std``)."""
     import torch
     import yaml
     from stable_baselines3 import PPO, SAC, TD3
@@ -447,7 +461,8 @@ def train(
     init = None
     source = init_from if init_from is not None else cfg["init_from"]
     if source is not None:
-        init = warm_start(model, venv, str(source).format(seed=seed), algo)
+        std = init_std if init_std is not None else cfg["init_std"]
+        init = warm_start(model, venv, str(source).format(seed=seed), algo, std)
     venv.seed(env_seed)  # after the constructor, which seeds the env with `seed` itself
     bar, curve = make_callbacks(total, progress)
     t0 = time.perf_counter()
@@ -528,6 +543,9 @@ def main(argv=None) -> int:
     p.add_argument("--init", default=None, metavar="DIR",
                    help="start from the policy of this results folder ('{seed}' is replaced by --seed; "
                         "default: the config's init_from, if any)")
+    p.add_argument("--init-std", type=float, default=None,
+                   help="with --init: the action std to restart exploration from (default: the config's init_std, "
+                        "else the source's)")
     p.add_argument("--eval-episodes", type=int, default=8, help="final deterministic evaluation episodes (0: none)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
     p.add_argument("--workers", type=int, default=1,
@@ -540,7 +558,7 @@ def main(argv=None) -> int:
     rec = train(
         args.env_id, args.algo, args.timesteps, args.seed, args.num_envs, args.out, kw, args.config,
         progress=not args.quiet, eval_episodes=args.eval_episodes, device=args.device, threads=args.threads,
-        verbose=args.verbose, workers=args.workers, init_from=args.init,
+        verbose=args.verbose, workers=args.workers, init_from=args.init, init_std=args.init_std,
     )
     out = args.out or f"results/{args.env_id}/{args.algo}-seed{args.seed}"
     print(f"trained {args.algo.upper()} on {args.env_id} for {rec['timesteps']} steps in {rec['wall_s']:.1f} s")

@@ -258,6 +258,12 @@ def test_warm_start_continues_the_source_law(tiny_model, tmp_path):
     np.testing.assert_array_equal(venv.obs_rms.var, stats.obs_rms.var)
     assert rec["path"] == str(src) and rec["timesteps"] == 256 and rec["seed"] == 1
 
+    rec = train.warm_start(model, venv, src, "ppo", std=0.2)  # exploration restarted, the law kept
+    np.testing.assert_allclose(np.exp(model.policy.log_std.detach().numpy()), 0.2, rtol=1e-6)
+    np.testing.assert_array_equal(model.predict(venv.normalize_obs(obs), deterministic=True)[0], want)
+    assert rec["std"] == 0.2
+    with pytest.raises(ValueError, match="positive std"):
+        train.warm_start(model, venv, src, "ppo", std=0.0)
     with pytest.raises(ValueError, match="trained with 'ppo'"):
         train.warm_start(model, venv, src, "ars")
     other = PPO("MlpPolicy", venv, seed=5, **{**hp, "policy_kwargs": {"net_arch": [8]}})
