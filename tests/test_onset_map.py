@@ -109,3 +109,53 @@ def test_only_keeps_the_controllers_it_names():
     a = onset.parse(["--ra", "1e4", "--only", "LOCAL law", "--only", "lqg full"])
     assert [n for n, _ in onset.controllers(env, a)] == ["LQG full", "LQG full, scaled", "local law, linear design"]
     assert [n for n, _ in onset.controllers(env, onset.parse(["--only", "no such row"]))] == []
+
+
+def test_curriculum_learners_hold_1p5e4_where_their_sources_grow():
+    """The shipped curriculum learners (``ppo-ra15k-seedS``: the 1e4 learners continued at Ra
+    1.5e4, docs/learners.md) hold conduction at 1.5e4 from small perturbations (rms theta 1e-4,
+    the onset map's start) for training seeds 0 and 2, where their 1e4 sources grow; seed 1 does
+    not.  Seed 0's law, probed as an agent, is the static local law K = (9.92, 33.40, 8.96) whose
+    discrete linear model decays at -1.07 per diffusion time (the least stable wavenumber k = 5);
+    over the map's 0.6 diffusion times the DNS's Nu - 1 decays faster (-3.13, -3.34: the faster
+    modes are not gone yet), over 1.2 at twice that rate (measured -2.17 against 2 sigma = -2.14;
+    -2.14 over 2.4)."""
+    import numpy as np
+
+    from flowenvs.benchmark import SHIPPED_MODELS
+    from flowenvs.controllers.base import horizontal_grid, resolved_modes
+    from flowenvs.controllers.sb3_agent import SB3Agent
+    from flowenvs.linear.rbc_design import local_law_growth
+    from flowenvs.linear.rbc_statespace import discrete_model
+
+    onset = load_script("scripts/rbc_onset_map.py")
+    env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4)
+    load = lambda name: SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / name, env=env)  # noqa: E731
+    runs = {name: [onset.summarise(onset.episode(env, load(name), seed=s)) for s in (0, 1)]
+            for name in ("ppo-ra15k-seed0", "ppo-ra15k-seed2", "ppo-ra15k-seed1", "ppo-local-seed0", "ppo-local-seed2")}
+    for name in ("ppo-ra15k-seed0", "ppo-ra15k-seed2"):
+        assert all(r["held"] and r["final"] < 1e-6 and r["growth_late"] < -2.0 for r in runs[name]), name
+    assert not any(r["held"] for r in runs["ppo-ra15k-seed1"])
+    assert all(r["growth_late"] > 10.0 for r in runs["ppo-local-seed0"])  # grows (15.5, 17.5)
+    assert all(r["final"] > 1.0 for r in runs["ppo-local-seed2"])  # convects
+
+    agent, cfg, p = load("ppo-ra15k-seed0"), env.unwrapped.config, env.unwrapped.params
+    eps = 1e-3
+    base = agent.predict(np.zeros(env.observation_space.shape, np.float32))[0]
+    K = np.empty(3)
+    for i in range(3):
+        o = np.zeros(env.observation_space.shape, np.float32)
+        o[i] = eps
+        da = agent.predict(o)[0] - base
+        assert np.ptp(da) < 1e-6 * abs(da).max()  # one gain per plane, the same at every point
+        K[i] = -da.mean() * cfg.theta_max / eps
+    f = horizontal_grid(p)
+    mask = resolved_modes(f, (cfg.n_act,), (cfg.n_obs,)).reshape(-1)
+    ks = np.unique(np.round(np.sqrt(f.K2.reshape(-1)[mask]), 9))
+    models = [discrete_model(p.Ra, p.Pr, float(k), p.nz, p.dt, p.scheme, cfg.control_interval,
+                             sensor_heights=tuple(p.sensor_heights)) for k in ks[ks > 0]]
+    sigma = local_law_growth(models, K, p.dt * cfg.control_interval)
+    assert -1.2 < sigma.max() < -0.9 and ks[ks > 0][np.argmax(sigma)] == 5.0, (K, sigma.max())
+    env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4, episode_time=1.2)
+    r = onset.summarise(onset.episode(env, SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / "ppo-ra15k-seed0", env=env)))
+    assert abs(r["growth_late"] / (2 * sigma.max()) - 1.0) < 0.03, (r["growth_late"], sigma.max())

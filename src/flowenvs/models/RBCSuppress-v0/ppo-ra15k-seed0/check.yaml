@@ -1,0 +1,11 @@
+env_id: RBCSuppress-v0
+env_kwargs:
+  Ra: 15000.0
+  initial_state: modes
+  init_amplitude: 0.01
+  episode_time: 0.1
+seed: 0
+steps: 50
+return: -1.9550223239849847
+final_metric: 1.0527723771713557
+metric: Nu
