@@ -22,10 +22,10 @@ each.  Controllers (``predict`` told the env's announced ``info["Ra"]``):
 ``--cases local`` gives the learners' class instead (or as well: ``--cases lqg,local``): the
 static local law designed at each Ra (``ProportionalController.local_design(env,
 Ra_design=...)``), switched by :class:`~flowenvs.controllers.ScheduledLaw`, on the raw
-readings and with the plane means of the readings removed (``ScheduledLaw(remove_mean=True)``: the uniform
-conduction transient after a step otherwise drives every actuator point into the bound at
-once, which after the env's mean removal applies nothing), and the first design kept (means
-removed).  ``--model DIR`` runs a trained model unchanged through the ramp, ``--schedule-models
+readings and with their plane means removed (``ScheduledLaw(remove_mean=True)``: the
+uniform conduction transient after a step otherwise drives every actuator point into the
+bound at once, which after the env's mean removal applies nothing), and the first design
+kept (means removed).  ``--model DIR`` runs a trained model unchanged through the ramp, ``--schedule-models
 1e4=DIR,1.5e4=DIR2`` trained models switched by Ra (a learner per stage, for example from a
 curriculum in Ra: baselines/configs/curriculum); each on the raw readings and with their plane
 means removed.

@@ -129,7 +129,6 @@ def agents_for(env_id, env, args, notes: list) -> dict:
         if p in shipped and not ra_matches(a.config, env):
             continue  # a shipped specialist of another Ra (a curriculum stage): run it with --model
         name = a.name
-        name = a.name
         while name in agents:
             name += "'"
         agents[name] = a

@@ -94,11 +94,11 @@ class ProportionalController(Controller):
         Returns the controller, with ``design`` (the :class:`~flowenvs.linear.rbc_design.LocalLawDesign`
         on the design models), ``sigma_plant`` (the largest growth rate of the law on the
         models with the plant's own ``nz``; below zero: the law holds conduction against
-        small perturbations, as far as the linear model of the resolved modes says) and
-        ``k_design`` (the |k| of the models, 1/d) and ``Ra_design``.  Modes the lines do not resolve are not
-        fed back (the design does not see them; see the onset map's linear picture).  The
-        plant's finite walls, if any, are in the models; an actuator lag is not.  Cost: a few
-        seconds in 2D, longer in 3D (one model per distinct |k|)."""
+        small perturbations, as far as the linear model of the resolved modes says),
+        ``k_design`` (the |k| of the models, 1/d) and ``Ra_design``.  Modes the lines do not
+        resolve are not fed back (the design does not see them; see the onset map's linear
+        picture).  The plant's finite walls, if any, are in the models; an actuator lag is
+        not.  Cost: a few seconds in 2D, longer in 3D (one model per distinct |k|)."""
         from ..linear.rbc_design import design_local_law, local_law_growth
         from ..linear.rbc_statespace import discrete_model
         from .base import horizontal_grid, resolved_modes
