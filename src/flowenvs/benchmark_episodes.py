@@ -126,8 +126,10 @@ def agents_for(env_id, env, args, notes: list) -> dict:
         if trained_on is not None and trained_on != env_id:
             notes.append(f"{env_id}: model {p} skipped (trained on {trained_on})")
             continue
-        if p in shipped and not ra_matches(a.config, env):
-            continue  # a shipped specialist of another Ra (a curriculum stage): run it with --model
+        if p in shipped and not ra_matches(a.config, env):  # a shipped specialist of another Ra
+            notes.append(f"{env_id}: shipped model {p.parent.name} left out (trained at Ra "
+                         f"{float(a.config['env_kwargs']['Ra']):g}; --model runs it here)")
+            continue
         name = a.name
         while name in agents:
             name += "'"
