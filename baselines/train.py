@@ -301,8 +301,9 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     source's very law.  ``std``: the exploration (the action std of a Gaussian policy, PPO's
     ``log_std``) to restart from instead of the source's; a converged source has little left
     (PPO then moves its mean by a fraction of that std per update: a few 1e-3 of the action
-    bound).  Returns the record kept in ``config.yaml`` (the source's path, env kwargs, budget
-    and seed, and ``std``)."""
+    bound).  Returns the record kept in ``config.yaml``: the source's path, env kwargs, budget
+    (SB3 steps, env steps, wall time), seed and evaluation, ``std``, and the source's own
+    ``init_from`` (so the chain of a curriculum and its whole budget stay on record)."""
     import pickle
 
     import yaml
@@ -343,7 +344,8 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
                              f"{stats.obs_rms.mean.shape}, this run's {venv.obs_rms.mean.shape}")
         venv.obs_rms, venv.ret_rms = copy.deepcopy(stats.obs_rms), copy.deepcopy(stats.ret_rms)
     return {"path": str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
-            "seed": rec.get("seed"), "evaluation": rec.get("evaluation"), "std": std}
+            "env_steps": rec.get("env_steps"), "wall_s": rec.get("wall_s"), "seed": rec.get("seed"),
+            "evaluation": rec.get("evaluation"), "std": std, "init_from": rec.get("init_from")}
 
 
 def _common_starts_ars(starts):

@@ -230,6 +230,20 @@ def test_shipped_specialists_of_another_ra_are_left_out():
     assert ra_matches({"env_kwargs": {"Ra": 1.5e4}}, SimpleNamespace(config=SimpleNamespace()))  # a channel env
 
 
+def test_budget_of_a_curriculum_counts_every_stage():
+    from types import SimpleNamespace
+
+    from flowenvs.benchmark_episodes import agent_budget
+
+    first = {"timesteps": 100, "env_steps": 10, "wall_s": 1.5, "seed": 0}
+    rec = {"timesteps": 300, "env_steps": 30, "wall_s": 2.0, "seed": 2,
+           "init_from": {"timesteps": 200, "env_steps": None, "wall_s": 4.0, "init_from": first}}
+    b = agent_budget(SimpleNamespace(config=rec))
+    assert b == {"env_steps": 30 + 200 + 10, "sb3_steps": 600, "wall_s": 7.5, "seed": 2, "stages": 3}
+    assert agent_budget(SimpleNamespace(config=first))["stages"] == 1
+    assert agent_budget(SimpleNamespace(config={})) is None
+
+
 def test_warm_start_continues_the_source_law(tiny_model, tmp_path):
     """``init_from``: the new run starts from the source's policy and normalisation (the same
     deterministic actions on the same raw observations before any update), records its source,

@@ -149,16 +149,20 @@ def ra_matches(record: dict, env) -> bool:
 def agent_budget(agent) -> dict | None:
     """A trained model's training budget from its ``config.yaml`` record: env steps (plant
     steps of all members; for a shared multi-agent policy the SB3 steps over the agents),
-    SB3 steps, wall time and seed; None for the reference controllers."""
+    SB3 steps, wall time and seed, summed over the runs of a curriculum (``init_from``, each
+    with its own budget; ``stages``: how many); None for the reference controllers."""
     rec = getattr(agent, "config", None)
     if not rec or "timesteps" not in rec:
         return None
-    return {
-        "env_steps": int(rec.get("env_steps", rec["timesteps"])),
-        "sb3_steps": int(rec["timesteps"]),
-        "wall_s": float(rec.get("wall_s", math.nan)),
-        "seed": rec.get("seed"),
-    }
+    out = {"env_steps": 0, "sb3_steps": 0, "wall_s": 0.0, "seed": rec.get("seed"), "stages": 0}
+    while rec and rec.get("timesteps") is not None:  # a warm start counts the runs it continued
+        steps, wall = rec.get("env_steps"), rec.get("wall_s")
+        out["env_steps"] += int(steps if steps is not None else rec["timesteps"])
+        out["sb3_steps"] += int(rec["timesteps"])
+        out["wall_s"] += float(wall) if wall is not None else math.nan
+        out["stages"] += 1
+        rec = rec.get("init_from")
+    return out
 
 
 # ----------------------------------------------------------------------------- episodes

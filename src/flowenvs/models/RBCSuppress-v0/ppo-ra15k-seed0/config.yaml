@@ -76,6 +76,8 @@ init_from:
     initial_state: modes
     init_amplitude: 0.0001
   timesteps: 10000000
+  env_steps: 312500
+  wall_s: 1029.1
   seed: 0
   evaluation:
     episodes: 8
@@ -88,6 +90,21 @@ init_from:
     std_return: 0.00039579968823473885
     zero_control_mean_return: -500.0517876146871
   std: 0.06
+  init_from:
+    path: src/flowenvs/models/RBCSuppress-v0/ppo-local-seed0
+    env_kwargs: {}
+    timesteps: 10000000
+    env_steps: 312500
+    wall_s: 711.18
+    seed: 0
+    evaluation:
+      episodes: 4
+      seeds_from: 10000
+      mean_return: -59.75150810685089
+      std_return: 1.9542595224377335
+      zero_control_mean_return: -479.42190301418304
+    std: null
+    init_from: null
 seed: 0
 train_env_seeds_from: 1000000
 num_envs: 8

@@ -76,6 +76,8 @@ init_from:
     initial_state: modes
     init_amplitude: 0.0001
   timesteps: 10000000
+  env_steps: 312500
+  wall_s: 1037.73
   seed: 1
   evaluation:
     episodes: 8
@@ -88,6 +90,21 @@ init_from:
     std_return: 4.985544391542856
     zero_control_mean_return: -501.35763913353037
   std: 0.06
+  init_from:
+    path: src/flowenvs/models/RBCSuppress-v0/ppo-local-seed1
+    env_kwargs: {}
+    timesteps: 10000000
+    env_steps: 312500
+    wall_s: 731.8
+    seed: 1
+    evaluation:
+      episodes: 4
+      seeds_from: 10001
+      mean_return: -44.0724609043682
+      std_return: 0.042799525794112635
+      zero_control_mean_return: -479.4219017922878
+    std: null
+    init_from: null
 seed: 1
 train_env_seeds_from: 1001000
 num_envs: 8

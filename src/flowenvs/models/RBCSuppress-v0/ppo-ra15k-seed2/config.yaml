@@ -76,6 +76,8 @@ init_from:
     initial_state: modes
     init_amplitude: 0.0001
   timesteps: 10000000
+  env_steps: 312500
+  wall_s: 1023.43
   seed: 2
   evaluation:
     episodes: 8
@@ -88,6 +90,21 @@ init_from:
     std_return: 7.816526705620015e-05
     zero_control_mean_return: -499.96650435034826
   std: 0.06
+  init_from:
+    path: src/flowenvs/models/RBCSuppress-v0/ppo-local-seed2
+    env_kwargs: {}
+    timesteps: 10000000
+    env_steps: 312500
+    wall_s: 710.59
+    seed: 2
+    evaluation:
+      episodes: 4
+      seeds_from: 10002
+      mean_return: -54.04020952852156
+      std_return: 0.821301219753085
+      zero_control_mean_return: -479.4219020605087
+    std: null
+    init_from: null
 seed: 2
 train_env_seeds_from: 1002000
 num_envs: 8
