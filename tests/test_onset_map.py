@@ -123,10 +123,9 @@ def test_curriculum_learners_hold_1p5e4_where_their_sources_grow():
     import numpy as np
 
     from flowenvs.benchmark import SHIPPED_MODELS
-    from flowenvs.controllers.base import horizontal_grid, resolved_modes
+    from flowenvs.controllers import ProportionalController
     from flowenvs.controllers.sb3_agent import SB3Agent
     from flowenvs.linear.rbc_design import local_law_growth
-    from flowenvs.linear.rbc_statespace import discrete_model
 
     onset = load_script("scripts/rbc_onset_map.py")
     env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4)
@@ -149,13 +148,9 @@ def test_curriculum_learners_hold_1p5e4_where_their_sources_grow():
         da = agent.predict(o)[0] - base
         assert np.ptp(da) < 1e-6 * abs(da).max()  # one gain per plane, the same at every point
         K[i] = -da.mean() * cfg.theta_max / eps
-    f = horizontal_grid(p)
-    mask = resolved_modes(f, (cfg.n_act,), (cfg.n_obs,)).reshape(-1)
-    ks = np.unique(np.round(np.sqrt(f.K2.reshape(-1)[mask]), 9))
-    models = [discrete_model(p.Ra, p.Pr, float(k), p.nz, p.dt, p.scheme, cfg.control_interval,
-                             sensor_heights=tuple(p.sensor_heights)) for k in ks[ks > 0]]
-    sigma = local_law_growth(models, K, p.dt * cfg.control_interval)
-    assert -1.2 < sigma.max() < -0.9 and ks[ks > 0][np.argmax(sigma)] == 5.0, (K, sigma.max())
+    ks, models = ProportionalController.linear_models(env)
+    sigma = local_law_growth(models(p.nz), K, p.dt * cfg.control_interval)
+    assert -1.2 < sigma.max() < -0.9 and ks[np.argmax(sigma)] == 5.0, (K, sigma.max())
     env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4, episode_time=1.2)
     r = onset.summarise(onset.episode(env, SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / "ppo-ra15k-seed0", env=env)))
     assert abs(r["growth_late"] / (2 * sigma.max()) - 1.0) < 0.03, (r["growth_late"], sigma.max())

@@ -100,13 +100,37 @@ class ProportionalController(Controller):
         picture).  The plant's finite walls, if any, are in the models; an actuator lag is
         not.  Cost: a few seconds in 2D, longer in 3D (one model per distinct |k|)."""
         from ..linear.rbc_design import design_local_law, local_law_growth
+
+        u = getattr(env, "unwrapped", env)
+        if tuple(getattr(u.config, "actuated_walls", ("lower",))) != ("lower",):
+            raise ValueError("local_design: the law drives the lower wall only (the env actuates both)")
+        Ra = float(u.params.Ra if Ra_design is None else Ra_design)
+        ks, models = cls.linear_models(env, Ra=Ra)
+        dt_env = u.params.dt * u.config.control_interval
+        design = design_local_law(models(u.params.nz if model_nz is None else int(model_nz)), dt_env, starts=starts,
+                                  maxiter=maxiter)
+        c = cls.from_env(env, gains=design.gains)
+        c.design, c.k_design, c.Ra_design = design, ks, Ra
+        c.sigma_plant = (design.sigma_max if model_nz is None
+                         else float(local_law_growth(models(u.params.nz), design.gains, dt_env).max()))
+        return c
+
+    @staticmethod
+    def linear_models(env, Ra=None):
+        """``(ks, models)``: the nonzero |k| (1/d) that the env's actuator and sensor lines both
+        resolve, and ``models(nz)``, which builds the DNS's discrete linear model of each
+        (:func:`~flowenvs.linear.rbc_statespace.discrete_model`: the env's step, scheme, control
+        interval, sensor planes and finite walls) at ``Ra`` (default the env's) with ``nz``
+        Chebyshev nodes.  With :func:`~flowenvs.linear.rbc_design.local_law_growth` they give
+        the closed-loop growth rates of any static local law, a learned one included."""
         from ..linear.rbc_statespace import discrete_model
         from .base import horizontal_grid, resolved_modes
 
         u = getattr(env, "unwrapped", env)
         cfg, p = u.config, u.params
-        if tuple(getattr(cfg, "actuated_walls", ("lower",))) != ("lower",):
-            raise ValueError("local_design: the law drives the lower wall only (the env actuates both)")
+        Ra = float(p.Ra if Ra is None else Ra)
+        if not (np.isfinite(Ra) and Ra > 0):
+            raise ValueError(f"the design Ra must be positive and finite, got {Ra!r}")
         line = (cfg.n_act,) * (p.ndim - 1)
         f = horizontal_grid(p)
         mask = resolved_modes(f, line, (cfg.n_obs,) * (p.ndim - 1)).reshape(-1)
@@ -116,20 +140,11 @@ class ProportionalController(Controller):
             raise ValueError("local_design: the actuator and sensor lines resolve no nonzero wavenumber")
         walls = dict(wall_lower=getattr(p, "wall_lower", None), wall_upper=getattr(p, "wall_upper", None))
 
-        Ra = float(p.Ra if Ra_design is None else Ra_design)
-        if not (np.isfinite(Ra) and Ra > 0):
-            raise ValueError(f"local_design: Ra_design must be positive and finite, got {Ra_design!r}")
-
         def models(nz):
-            return [discrete_model(Ra, p.Pr, float(k), nz, p.dt, p.scheme, cfg.control_interval,
+            return [discrete_model(Ra, p.Pr, float(k), int(nz), p.dt, p.scheme, cfg.control_interval,
                                    sensor_heights=tuple(p.sensor_heights), **walls) for k in ks]
 
-        dt_env = p.dt * cfg.control_interval
-        design = design_local_law(models(p.nz if model_nz is None else int(model_nz)), dt_env, starts=starts, maxiter=maxiter)
-        c = cls.from_env(env, gains=design.gains)
-        c.design, c.k_design, c.Ra_design = design, ks, Ra
-        c.sigma_plant = design.sigma_max if model_nz is None else float(local_law_growth(models(p.nz), design.gains, dt_env).max())
-        return c
+        return ks, models
 
     def act(self, obs, episode_start):
         if self.gains is not None:

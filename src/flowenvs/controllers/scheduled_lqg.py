@@ -71,6 +71,18 @@ def unit_map(design: ModeDesign, r: float) -> np.ndarray:
     return M
 
 
+def _checked_ra(Ra) -> float:
+    Ra = float(Ra)
+    if not (np.isfinite(Ra) and Ra > 0):
+        raise ValueError(f"Ra must be positive and finite, got {Ra!r}")
+    return Ra
+
+
+def _nearest(table: np.ndarray, Ra: float) -> int:
+    """Index of the entry of ``table`` nearest ``Ra`` in log Ra (the schedules' switch)."""
+    return int(np.argmin(np.abs(np.log(table) - np.log(Ra))))
+
+
 class ScheduledLQG(Controller):
     """Gain-scheduled LQG: a table of :class:`LQGController` designs over Ra.
 
@@ -125,7 +137,7 @@ class ScheduledLQG(Controller):
         return cls([LQGController.from_env(env, Ra_design=float(R), **kw) for R in Ra_table], Ra=u.config.Ra)
 
     def _pick(self, Ra) -> int:
-        return int(np.argmin(np.abs(np.log(self.Ra_table) - np.log(Ra))))
+        return _nearest(self.Ra_table, Ra)
 
     @property
     def Ra_design(self) -> float:
@@ -139,9 +151,7 @@ class ScheduledLQG(Controller):
     def set_rayleigh(self, Ra, *, rescale=True, restart=True) -> None:
         """Announce the plant's Rayleigh number ``Ra`` (after a step); switches the gains.
         A call with the current Ra does nothing."""
-        Ra = float(Ra)
-        if not (np.isfinite(Ra) and Ra > 0):
-            raise ValueError(f"Ra must be positive and finite, got {Ra!r}")
+        Ra = _checked_ra(Ra)
         if Ra == self.Ra:
             return
         old, new = self.active, self.controllers[self._pick(Ra)]
@@ -208,11 +218,8 @@ class ScheduledLaw:
 
     def set_rayleigh(self, Ra) -> None:
         """Announce the plant's Rayleigh number ``Ra``; switches to the agent of nearest log Ra."""
-        Ra = float(Ra)
-        if not (np.isfinite(Ra) and Ra > 0):
-            raise ValueError(f"Ra must be positive and finite, got {Ra!r}")
-        self.Ra = Ra
-        self.active = self.agents[int(np.argmin(np.abs(np.log(self.Ra_table) - np.log(Ra))))]
+        self.Ra = _checked_ra(Ra)
+        self.active = self.agents[_nearest(self.Ra_table, self.Ra)]
 
     def reset(self, seed=None) -> None:
         for a in self.agents:
