@@ -5,11 +5,13 @@ Usage::
     python scripts/bench_speed.py [--repeats 7] [--quick] [--presets] [--only-rbc]
         [--clock wall|process] [--out results/bench]
     python scripts/bench_speed.py --even-odd [--rounds 9] [--batches 1 8]   # the split solve against the dense one
+    python scripts/bench_speed.py --kernels [--presets] [--rounds 9] [--batches 1 8 64]   # compiled against numpy
 
 Prints, for each configuration, microseconds per solver step (per batch and per
 plant) and env steps per second, and the cost of the FFTs a step needs (the
 reference of the speed targets: 8 dealiased 2D transforms for the 2D convection
-plant).  Writes ``bench.md`` and ``bench.csv`` into ``--out``.
+plant).  Writes ``bench.md`` and ``bench.csv`` into ``--out``.  The plants run with the compiled
+kernels where numba is installed (``FLOWENVS_KERNELS``, flowenvs.core.kernels; printed first).
 """
 
 from __future__ import annotations
@@ -118,6 +120,10 @@ def main(argv=None):
         print("note: the process clock adds up the CPU time of every thread: rows of grids that step on "
               "threads (2D from 384 x 65, or 128 x 65 at N = 8; 3D from 48 x 48 x 49) are not wall times "
               "(FLOWENVS_THREADS=1 for single-thread rows, --clock wall for threaded ones)")
+    from flowenvs.core import kernels
+
+    ktext = "compiled kernels (numba)" if kernels.enabled() else "numpy (no compiled kernels)"
+    print(f"convection plants: {ktext}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -181,7 +187,7 @@ def main(argv=None):
             f"| {r['plant']} | {r['grid']} | {r['batch']} | {r['us_per_step']:.0f} | {r['us_per_plant_step']:.0f} "
             f"| {r['fft_us']:.0f} | {r['ratio_to_fft']:.2f} | {r['env_steps_per_s']:.0f} |"
         )
-    (out / "bench.md").write_text("\n".join(lines) + "\n")
+    (out / "bench.md").write_text(f"Convection plants: {ktext}.\n\n" + "\n".join(lines) + "\n")
     with open(out / "bench.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]), extrasaction="ignore")
         w.writeheader()
@@ -315,6 +321,61 @@ def channel_main(argv=None):
     print("\n".join(lines))
 
 
+def kernels_main(argv=None):
+    """``--kernels``: the convection step with the compiled kernels (numba) against the numpy
+    code, two plants of one grid and batch stepping in turn in one process (each built and
+    stepped under its setting); prints the medians and the median of the paired ratios
+    (compiled / numpy)."""
+    from flowenvs.core import kernels
+    from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D, RBCParams
+
+    if not kernels.available():
+        raise SystemExit("--kernels needs numba (pip install 'flowenvs[fast]')")
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--kernels", action="store_true")
+    ap.add_argument("--presets", action="store_true", help="add the convection presets' grids")
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
+    ap.add_argument("--clock", choices=("wall", "process"), default="process")
+    args = ap.parse_args(argv)
+    clock = time.process_time if args.clock == "process" else time.perf_counter
+    grids = [("2D", dict(nx=64, nz=33)), ("2D", dict(nx=128, nz=65)), ("3D", dict(nx=32, ny=32, alpha_y=1.0, nz=33))]
+    if args.presets:
+        have = {(c["nx"], c["nz"], c.get("ny")) for _, c in grids}
+        for dim, rows in (("2D", PRESETS_2D), ("3D", PRESETS_3D)):
+            for r in rows:
+                c = dict(nx=r.nx, nz=r.nz, dt=r.dt) if dim == "2D" else dict(nx=r.nx, ny=r.nx, alpha_y=1.0, nz=r.nz, dt=r.dt)
+                if (c["nx"], c["nz"], c.get("ny")) not in have:
+                    grids.append((dim, c))
+                    have.add((c["nx"], c["nz"], c.get("ny")))
+    print("| grid | N | compiled µs / plant-step | numpy µs / plant-step | compiled / numpy (paired median) |")
+    print("|---|---|---|---|---|")
+    for dim, cfg in grids:
+        p = RBCParams(**cfg)
+        size = p.nx * p.nz * (p.ny or 1)
+        for B in args.batches:
+            if B * size > 64 * 64 * 33 * 8:  # the large grids: small batches only
+                continue
+            plants = []
+            for mode in ("numba", "numpy"):
+                with kernels.use(mode):
+                    pl = rbc_plant(p, B)
+                    pl.step(nsteps=2)
+                plants.append((pl, mode))
+            n = max(2, int(150 * 64 * 33 / (size * B)))
+            times = ([], [])
+            for _ in range(args.rounds):
+                for (pl, mode), acc in zip(plants, times):
+                    with kernels.use(mode):
+                        t = clock()
+                        pl.step(nsteps=n)
+                        acc.append((clock() - t) / n / B)
+            tc, tn = (np.array(a) for a in times)
+            grid = f"{p.nx} x {p.nz}" if dim == "2D" else f"{p.nx} x {p.ny} x {p.nz}"
+            print(f"| {grid} | {B} | {np.median(tc) * 1e6:.0f} | {np.median(tn) * 1e6:.0f} | "
+                  f"{np.median(tc / tn):.2f} |", flush=True)
+
+
 def even_odd_main(argv=None):
     """``--even-odd``: the convection step with the even/odd split of the (w, theta) solve
     against the same plant with the dense solve (``RBCPlant.REFLECT_MIN_ROWS`` raised), the two
@@ -363,5 +424,7 @@ if __name__ == "__main__":
         channel_main()
     elif "--even-odd" in sys.argv:
         even_odd_main()
+    elif "--kernels" in sys.argv:
+        kernels_main()
     else:
         main()

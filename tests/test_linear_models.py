@@ -143,7 +143,7 @@ def test_discrete_model_matches_dns_mean_mode():
 def test_startup_step_matters():
     """After a reset the DNS restarts SBDF2 with one SBDF1 step: the model's start-up map
     is needed for the first interval (found: the steady map there is off by 0.51, the
-    start-up map by 1.0e-15)."""
+    start-up map by 1.0e-15; with the compiled kernels 1.5e-15)."""
     ys, ym, _, _, dm, u, x0 = _dns_vs_model("sbdf2", 3, J=3)
     assert len(dm.A_start) == 1 and not np.allclose(dm.A_start[0], dm.A)
     s0 = dm.from_nodal([x0], 0.0)

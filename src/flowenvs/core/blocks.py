@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
+from .threads import threads_for
+
 __all__ = ["apply_blocks", "split_complex", "GroupedBlocks"]
 
 
@@ -28,6 +31,8 @@ def apply_blocks(A, x: np.ndarray) -> np.ndarray:
     if callable(A):  # a structured solver (SymmetricSolver, GroupedBlocks)
         return A(x)
     Ar, Ai = A if isinstance(A, tuple) else split_complex(A)
+    if Ai is None and x.shape[0] <= KERNEL_MAX_BATCH and kernels.enabled() and np.iscomplexobj(x):
+        return kernels.real_blocks(Ar, x, threads=_kernel_threads(Ar, x))
     xf, B = _modes_first(x)
     y = np.matmul(Ar, xf)
     if np.iscomplexobj(x):
@@ -37,6 +42,18 @@ def apply_blocks(A, x: np.ndarray) -> np.ndarray:
     elif Ai is not None:
         y = y + 1j * np.matmul(Ai, xf)
     return _batch_first(y, B)
+
+
+KERNEL_MAX_BATCH = 2
+"""Up to this batch a real stack multiplies a complex ``x`` in the compiled kernel
+(:func:`flowenvs.core.kernels.real_blocks`, when enabled); above it numpy's batched product
+(BLAS on ``2 B`` columns) is as fast."""
+
+
+def _kernel_threads(A, x) -> int:
+    """Threads for a compiled product of ``x (B, m, k)`` by ``(m, n, k)`` blocks (as the
+    even/odd solve's: from 2e6 multiply-adds)."""
+    return threads_for(x.shape[0] * x.shape[1] * x.shape[2] * A.shape[1], threshold=2_000_000)
 
 
 def _modes_first(x: np.ndarray):
@@ -84,6 +101,18 @@ class GroupedBlocks:
             blocks = [np.ascontiguousarray(P[idx[:, 0]][:, None]) for P in ((Ar,) if Ai is None else (Ar, Ai))]
             self.groups.append((idx, blocks))
 
+    def _kernel_groups(self):
+        """Per group: its modes, the index of each one's block and the distinct blocks
+        ``(r, n, k)`` (views of the kept ones), for :func:`~flowenvs.core.kernels.real_blocks`."""
+        if getattr(self, "_kg", None) is None:
+            self._kg = []
+            for idx, blocks in self.groups:
+                r, size = idx.shape
+                self._kg.append((np.ascontiguousarray(idx.reshape(-1), dtype=np.int64),
+                                 np.repeat(np.arange(r, dtype=np.int64), size),
+                                 tuple(P.reshape((r,) + P.shape[2:]) for P in blocks)))
+        return self._kg
+
     MIN_BYTES = 8 << 20
     """Below this size of the dense stack the plain product is as fast (it stays in cache)."""
 
@@ -96,6 +125,12 @@ class GroupedBlocks:
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         m, n, _ = self.shape
+        if not self.complex and x.shape[0] <= KERNEL_MAX_BATCH and kernels.enabled() and np.iscomplexobj(x):
+            out = np.empty(x.shape[:2] + (n,), dtype=complex)
+            nt = _kernel_threads(self, x)
+            for modes, blocks, (Ar,) in self._kernel_groups():
+                kernels.real_blocks(Ar, x, modes, blocks, out, threads=nt)
+            return out
         xf, B = _modes_first(x)
         cplx_x = np.iscomplexobj(x)
         if not self.complex:

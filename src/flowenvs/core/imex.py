@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .blocks import GroupedBlocks, apply_blocks, split_complex
+from . import kernels
+from .blocks import KERNEL_MAX_BATCH, GroupedBlocks, apply_blocks, split_complex
 from .threads import run_parts, split_range, threads_for
 from .schemes import PUBLIC_SCHEMES, SCHEMES, MultistepScheme, RungeKuttaScheme, get_scheme  # noqa: F401
 
@@ -129,6 +130,9 @@ class SymmetricSolver:
             Ge = se[:, None] * Ge * se[None, :]
             Go = 0.5 * Go
             self.blocks = [split_complex(Ge), split_complex(Go)]
+            if kernels.available() and not np.iscomplexobj(Ge) and not np.iscomplexobj(Go):
+                self._kernel = (np.ascontiguousarray(Ge), np.ascontiguousarray(Go),
+                                np.ascontiguousarray(self.sign))
             # the rows the sign flips (for some mode), with the signs there
             flip = np.flatnonzero((self.sign < 0).any(axis=0))
             self.flip_rows = flip
@@ -138,6 +142,7 @@ class SymmetricSolver:
         # modes grouped by how many share an inverse (1 or 2 with the +-kz symmetry)
         rep = np.asarray(rep)
         uniq, inv_idx = np.unique(rep, return_inverse=True)
+        self._rep_index = np.ascontiguousarray(inv_idx.reshape(-1), dtype=np.int64)  # mode -> its block
         if uniq.size != r:
             raise ValueError("one inverse per representative mode expected")
         members = [np.flatnonzero(inv_idx == u) for u in range(r)]
@@ -167,10 +172,16 @@ class SymmetricSolver:
             return R[:, :c], R[:, c:]
         return R[:, :c, :k] - R[:, c:, k:], R[:, :c, k:] + R[:, c:, :k]
 
+    _kernel = None  # (Ge, Go, sign) for kernels.parity_blocks: real even/odd blocks
+
     def __call__(self, x: np.ndarray) -> np.ndarray:
         B, m, n = x.shape
-        out = np.empty((B, m, n), dtype=complex)
         nt = threads_for(x.size * n, threshold=2_000_000)
+        if self._kernel is not None and B <= KERNEL_MAX_BATCH and kernels.enabled():
+            Ge, Go, sign = self._kernel
+            return kernels.parity_blocks(Ge, Go, self._rep_index, sign, self.seg, np.asarray(x, dtype=complex),
+                                         threads=nt)
+        out = np.empty((B, m, n), dtype=complex)
         run_parts(self._solve_share, [(x, out, t, nt) for t in range(nt)])
         return out
 
@@ -531,24 +542,26 @@ class BlockStepper:
         for sch, idx in groups:
             terms = self._terms(sch)
             for i, s in enumerate(self.systems):
-                rhs = None
+                coefs, arrs = [], []
                 for j, key, coef in terms:
                     h = self._hist[j - 1][i]
                     if key == "Lx" and h["Lx"] is None:
                         if j != 1:
                             raise RuntimeError(f"scheme {sch.name} needs L x^(n+1-{j}), which was not kept")
                         h["Lx"] = s.linear(states[i])
-                    term = h[key] if idx is None else h[key][idx]
-                    if rhs is None:
-                        rhs = coef * term
-                    else:
-                        _axpy(coef, term, rhs)
+                    coefs.append(coef)
+                    arrs.append(h[key] if idx is None else h[key][idx])
                 g = bc_values[i] if bc_values is not None else None
                 if g is not None and idx is not None:
                     g = g[idx]
-                s.zero_constraint_rows(rhs)
-                if g is not None:
-                    rhs += g
+                rhs = kernels.combine(coefs, arrs, s._con_idx, g) if kernels.enabled() else None
+                if rhs is None:  # numpy: the same sums
+                    rhs = coefs[0] * arrs[0]
+                    for coef, term in zip(coefs[1:], arrs[1:]):
+                        _axpy(coef, term, rhs)
+                    s.zero_constraint_rows(rhs)
+                    if g is not None:
+                        rhs += g
                 out = apply_blocks(s.solver(sch.a[0], dt * sch.b[0]), rhs)
                 if idx is None:
                     new[i] = out

@@ -42,8 +42,10 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..core import BlockStepper, ChebyshevGrid
+from ..core import kernels
 from ..core.threads import run_parts, split_range, threads_for
 from .plant_base import SpectralPlant
+from . import rbc_kernels as rk
 from .rbc_params import RBCParams
 from .rbc_operators import (  # noqa: F401
     K_C,
@@ -181,7 +183,11 @@ class RBCPlant(SpectralPlant):
         ``scripts/bench_speed.py --even-odd``); below that the sums and differences cost more
         than they save (64 x 33: 1.35 times the dense solve), and the dense stack (:class:`~flowenvs.core.blocks.GroupedBlocks`, which
         also keeps one copy of the blocks that ``+ky`` and ``-ky`` share in 3D) is kept.  Finite
-        walls (a Robin row or the nodes of a dynamic wall) break the symmetry."""
+        walls (a Robin row or the nodes of a dynamic wall) break the symmetry.  The same choice
+        holds with the compiled kernels (:mod:`flowenvs.core.kernels`, whose split is one pass):
+        there the split below ``nz = 48`` measured level with the dense solve at 64 x 33 and a
+        little faster at 32 x 32 x 33 (whole step 0.80 of numpy's against 0.84), too little to
+        let the backend change which solve, and so which rounding, a plant gets."""
         sys_wt.mass_fn = self._mass_wt
         p, n = self.params, self.nz
         if p.wall_lower is None and p.wall_upper is None and 2 * n >= self.REFLECT_MIN_ROWS:
@@ -418,6 +424,10 @@ class RBCPlant(SpectralPlant):
                 P=P, r=np.empty((B, n, npx)), H=H, Ht=Ht, F0=F[:, 0], F1=F[:, 1], F2=F[:, 2],
                 F0c0=F[:, 0, :, 0], Nt0=Nt[:, 0], Nt0f=Nt[:, 0].view(float), Nt0c0=Nt[:, 0, :, 0], Nt1=Nt[:, 1],
                 q=q, Qt=Q[:, :q].transpose(1, 0, 4, 2, 3))
+            # the compiled path's D F0 over the whole (padded) spectral row: one contiguous product
+            v.S, v.Dw, v.F0f = S, Dw, F[:, 0].view(float)
+            v.DF = np.empty((B, n, m), dtype=complex)
+            v.DFf = v.DF.view(float)
             v.levels = split_range(n, threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D))
             v.shares = [(self._level_views(v, l0, l1),) for l0, l1 in v.levels]
         return v
@@ -445,6 +455,21 @@ class RBCPlant(SpectralPlant):
         v = self._buffers(B)
         ikx, cu, k2 = self._ikx[:, 0], self._cu[:, 0], self._k2[:, 0]  # broadcast along the modes
         np.copyto(v.T, X.reshape(B, m, 2, n).transpose(0, 2, 3, 1))  # z-first w, theta
+        if kernels.enabled():  # the same stages compiled (rbc_kernels)
+            D = self.cheb.D
+            if B == 1:  # 2D operands: numpy's stacked product of one member costs more
+                np.matmul(self._D12, v.wf[0], out=v.d12f[0])
+                np.matmul(D, v.thf[0], out=v.dthf[0])
+            else:
+                np.matmul(self._D12, v.wf, out=v.d12f)
+                np.matmul(D, v.thf, out=v.dthf)
+            rk.fields_2d(v.w, v.th, v.Dw, v.D2w, v.Dth, ikx, cu, k2, v.S, not self._dynamic)
+            run_parts(self._products_2d, v.shares)
+            np.matmul(D, v.F0f[0] if B == 1 else v.F0f, out=v.DFf[0] if B == 1 else v.DFf)
+            if out is None:
+                out = np.empty((v.q, B, m, 2 * n), dtype=complex)
+            rk.terms_2d(v.DF, v.F0, v.F1, v.F2, v.w, v.th, ikx, k2, out.reshape(v.q, B, m, 2, n))
+            return out[0], (None if self._dynamic else out[1]), v.D2w
         np.matmul(self._D12, v.wf, out=v.d12f)  # Dw, D2w
         np.matmul(self.cheb.D, v.thf, out=v.dthf)  # Dtheta
         np.multiply(cu, v.d12, out=v.S02)  # u = (i kx / k^2) Dw and Du
@@ -484,6 +509,10 @@ class RBCPlant(SpectralPlant):
         whatever the split)."""
         Sw, P, Ht, r, H, Pu, Pw, Pom, P3, P4, H0, H1, H2 = views
         self.fourier.to_physical_into(Sw, P)
+        if kernels.enabled():
+            rk.products_2d(Pu, Pw, Pom, P3, P4, H)
+            self.fourier.to_spectral_into(H, Ht)
+            return
         np.multiply(Pw, Pom, out=H0)  # -H_x
         np.multiply(Pu, Pom, out=H1)  # H_z
         np.multiply(Pu, P3, out=H2)
