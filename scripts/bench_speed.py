@@ -62,13 +62,13 @@ def rbc_plant(p, batch, even_odd=True):
     the dense (w, theta) solve whatever the grid)."""
     from flowenvs.physics.rbc import RBCPlant
 
-    keep = RBCPlant.REFLECT_MIN_ROWS
+    keep = RBCPlant.REFLECT_MIN_ROWS, RBCPlant.REFLECT_MIN_ROWS_COMPILED
     if not even_odd:
-        RBCPlant.REFLECT_MIN_ROWS = 10**9
+        RBCPlant.REFLECT_MIN_ROWS = RBCPlant.REFLECT_MIN_ROWS_COMPILED = 10**9
     try:
         plant = RBCPlant(p, batch=batch)
     finally:
-        RBCPlant.REFLECT_MIN_ROWS = keep
+        RBCPlant.REFLECT_MIN_ROWS, RBCPlant.REFLECT_MIN_ROWS_COMPILED = keep
     rng = np.random.default_rng(0)
     X = 1e-3 * rng.standard_normal(plant.X.shape) + 0j
     Y = None if plant.Y is None else 1e-3 * rng.standard_normal(plant.Y.shape) + 0j
@@ -381,6 +381,7 @@ def even_odd_main(argv=None):
     against the same plant with the dense solve (``RBCPlant.REFLECT_MIN_ROWS`` raised), the two
     stepping in turn in one process; prints the medians and the median of the paired ratios
     (split / dense) per grid and batch, for the grids that use the split (nz >= 48)."""
+    from flowenvs.core import kernels
     from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D, RBCParams, RBCPlant
 
     ap = argparse.ArgumentParser()
@@ -395,7 +396,7 @@ def even_odd_main(argv=None):
     print("| grid | N | split µs / plant-step | dense µs / plant-step | split / dense (paired median) |")
     print("|---|---|---|---|---|")
     for dim, cfg in grids:
-        if 2 * cfg["nz"] < RBCPlant.REFLECT_MIN_ROWS:
+        if 2 * cfg["nz"] < (RBCPlant.REFLECT_MIN_ROWS_COMPILED if kernels.enabled() else RBCPlant.REFLECT_MIN_ROWS):
             continue
         p = RBCParams(**cfg)
         for B in args.batches:

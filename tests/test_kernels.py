@@ -79,15 +79,15 @@ def test_combine_is_the_multistep_sum():
     assert kernels.combine(coefs, [t[:, ::-1] for t in terms], np.nonzero(con)) is None
 
 
-def _plants(cfg, B, reflect_rows=None):
-    """A numpy-stepped and a kernel-stepped plant from one seeded random state (``reflect_rows``:
-    ``RBCPlant.REFLECT_MIN_ROWS`` for both)."""
-    keep = RBCPlant.REFLECT_MIN_ROWS
-    if reflect_rows is not None:
-        RBCPlant.REFLECT_MIN_ROWS = reflect_rows
+def _plants(cfg, B, dense=False):
+    """A numpy-stepped and a kernel-stepped plant from one seeded random state (``dense``: the
+    kernel-stepped one without the even/odd split)."""
+    keep = RBCPlant.REFLECT_MIN_ROWS_COMPILED
+    out = []
     try:
-        out = []
         for mode in ("numpy", "numba"):
+            if dense:
+                RBCPlant.REFLECT_MIN_ROWS_COMPILED = 10**9
             with kernels.use(mode):
                 pl = RBCPlant(RBCParams(**cfg), batch=B)
             rng = np.random.default_rng(3)
@@ -96,23 +96,25 @@ def _plants(cfg, B, reflect_rows=None):
             pl.reset(X, Y)
             out.append((pl, mode))
     finally:
-        RBCPlant.REFLECT_MIN_ROWS = keep
+        RBCPlant.REFLECT_MIN_ROWS_COMPILED = keep
     return out
 
 
 @numba_only
-@pytest.mark.parametrize("cfg, B, reflect_rows, solver", [
-    (dict(nx=32, nz=17), 1, None, "tuple"),  # dense solve, the compiled product
-    (dict(nx=32, nz=17), 2, 0, "SymmetricSolver"),  # the even/odd solve compiled
-    (dict(nx=32, nz=17), 3, None, "tuple"),  # above the kernels' batch: numpy's solve, compiled terms
+@pytest.mark.parametrize("cfg, B, dense, solver", [
+    (dict(nx=32, nz=17), 1, True, "tuple"),  # dense solve, the compiled product
+    (dict(nx=32, nz=17), 2, False, "SymmetricSolver"),  # the even/odd solve compiled (every size)
+    (dict(nx=32, nz=17), 3, False, "SymmetricSolver"),  # ... and batch; the dense one above 2: numpy's
+    (dict(nx=32, nz=17), 3, True, "tuple"),
     (dict(nx=32, nz=17, wall_lower=(0.1, 1.0, 1.0), wall_upper=(0.1, 1.0, 1.0)), 1,
-     None, "tuple"),  # dynamic wall: no mass product from the term (q = 1)
-    (dict(nx=8, ny=8, nz=13, alpha_y=1.0), 2, 0, "SymmetricSolver"),  # 3D: +-ky share blocks
+     False, "tuple"),  # dynamic walls: dense; no mass product from the term (q = 1)
+    (dict(nx=8, ny=8, nz=13, alpha_y=1.0), 2, False, "SymmetricSolver"),  # 3D: +-ky share blocks
 ])
-def test_plant_steps_agree_with_numpy(cfg, B, reflect_rows, solver):
+def test_plant_steps_agree_with_numpy(cfg, B, dense, solver):
     """40 steps (with the start-up step) of a perturbed plant (Ra 1e4) give the numpy path's
-    state to round-off: the kernels do the same operations, summed in another order."""
-    (a, _), (b, _) = pairs = _plants(cfg, B, reflect_rows)
+    state (the dense solve below nz = 48) to round-off: the kernels do the same operations,
+    summed in another order, or solve the same systems in the even/odd basis."""
+    (a, _), (b, _) = pairs = _plants(cfg, B, dense)
     s = b.stepper.systems[0]
     assert type(s.solver(b.stepper.scheme.a[0], b.stepper.dt * b.stepper.scheme.b[0])).__name__ == solver
     wall = 0.1 * np.random.default_rng(4).standard_normal((B, a.n_modes))
@@ -140,8 +142,9 @@ def test_apply_blocks_uses_the_kernel_only_where_it_applies():
 
 @numba_only
 def test_mode_ranges_on_threads_change_nothing():
-    """The compiled solves split their modes between threads: the same numbers bit for bit."""
-    pl = _plants(dict(nx=32, nz=17), 1, reflect_rows=0)[1][0]
+    """The compiled solves split their modes between threads, and batch members are independent:
+    the same numbers bit for bit."""
+    pl = _plants(dict(nx=32, nz=17), 1)[1][0]
     sol = pl.stepper.systems[0].solver(pl.stepper.scheme.a[0], pl.stepper.dt * pl.stepper.scheme.b[0])
     Ge, Go, sign = sol._kernel
     rng = np.random.default_rng(6)
@@ -149,5 +152,10 @@ def test_mode_ranges_on_threads_change_nothing():
     one = kernels.parity_blocks(Ge, Go, sol._rep_index, sign, 2, x)
     three = kernels.parity_blocks(Ge, Go, sol._rep_index, sign, 2, x, threads=3)
     assert np.array_equal(one, three)
+    # each member as in a batch of its own: a batched plant steps as single ones
+    xb = rng.standard_normal((3,) + x.shape[1:]) + 1j * rng.standard_normal((3,) + x.shape[1:])
+    whole = kernels.parity_blocks(Ge, Go, sol._rep_index, sign, 2, xb)
+    for b in range(3):
+        assert np.array_equal(whole[b : b + 1], kernels.parity_blocks(Ge, Go, sol._rep_index, sign, 2, xb[b : b + 1]))
     A = rng.standard_normal((pl.n_modes, 2 * pl.nz, 2 * pl.nz))
     assert np.array_equal(kernels.real_blocks(A, x), kernels.real_blocks(A, x, threads=2))

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+from flowenvs.core import kernels
 from flowenvs.linear.rbc import continuous_model, discrete_model, growth_rate
 from flowenvs.physics.rbc import RBCParams, RBCPlant
 
@@ -95,9 +96,15 @@ def test_model_arguments_are_validated():
 
 
 # ----------------------------------------------------------------------------- discrete vs DNS
-def _dns_vs_model(scheme, j, N=5, J=100, amp=1e-12, nz=33, dt=4e-4, seed=0):
+def _dns_vs_model(scheme, j, N=5, J=100, amp=1e-12, nz=33, dt=4e-4, seed=0, kernel_setting="auto"):
     """Drive mode j of a 2D DNS (nx = 16, alpha = 1) with a random wall sequence held over
-    each control interval, from a random small state; return (DNS, model) sensor series."""
+    each control interval, from a random small state; return (DNS, model) sensor series.
+    ``kernel_setting``: the DNS's ``FLOWENVS_KERNELS`` (flowenvs.core.kernels)."""
+    with kernels.use(kernel_setting):
+        return _dns_vs_model_run(scheme, j, N, J, amp, nz, dt, seed)
+
+
+def _dns_vs_model_run(scheme, j, N, J, amp, nz, dt, seed):
     plant = RBCPlant(RBCParams(Ra=RA, Pr=PR, nx=16, nz=nz, dt=dt, scheme=scheme))
     dm = discrete_model(RA, PR, float(j), nz, dt, scheme, N)
     rng = np.random.default_rng(seed)
@@ -143,8 +150,11 @@ def test_discrete_model_matches_dns_mean_mode():
 def test_startup_step_matters():
     """After a reset the DNS restarts SBDF2 with one SBDF1 step: the model's start-up map
     is needed for the first interval (found: the steady map there is off by 0.51, the
-    start-up map by 1.0e-15; with the compiled kernels 1.5e-15)."""
-    ys, ym, _, _, dm, u, x0 = _dns_vs_model("sbdf2", 3, J=3)
+    start-up map by 1.0e-15).  The DNS runs numpy's code, whose dense solve the model's maps
+    are taken from: with the compiled kernels a plant solves in the even/odd basis, which rounds
+    differently (1.5e-14 here, where the first interval's sensors are 8e-13 in size; the compiled
+    dense solve gives 1.5e-15); tests/test_kernels.py holds the compiled plant to numpy's."""
+    ys, ym, _, _, dm, u, x0 = _dns_vs_model("sbdf2", 3, J=3, kernel_setting="numpy")
     assert len(dm.A_start) == 1 and not np.allclose(dm.A_start[0], dm.A)
     s0 = dm.from_nodal([x0], 0.0)
     y_wrong, _ = dm.simulate(u[:, None], s0, startup=False)

@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from flowenvs.core import kernels
+
 from flowenvs.physics.rbc import RBCParams, RBCPlant, steady_rolls, wtheta_system
 
 # Clever & Busse 1974 (as quoted in the seed, Table 1) and an independent Newton solver
@@ -239,9 +241,10 @@ def test_batched_plant_equals_single_plants(ndim, B):
 
 @pytest.mark.parametrize("kw", [dict(nx=16, nz=49), dict(nx=8, ny=8, alpha_y=1.0, nz=49)], ids=["2d", "3d"])
 def test_even_odd_solve_is_a_backward_stable_solve(kw):
-    """From 96 unknowns per mode the (w, theta) solve works on even and odd halves
-    (z -> 1 - z; in 3D one inverse also serves +ky and -ky): it solves the dense operator
-    as well as its dense inverse does (backward error near eps, both about 1e-15)."""
+    """From 96 unknowns per mode (at every size with the compiled kernels) the (w, theta) solve
+    works on even and odd halves (z -> 1 - z; in 3D one inverse also serves +ky and -ky): it
+    solves the dense operator as well as its dense inverse does (backward error near eps, both
+    about 1e-15)."""
     from flowenvs.core.blocks import apply_blocks, split_complex
     from flowenvs.core.imex import SymmetricSolver
 
@@ -256,9 +259,19 @@ def test_even_odd_solve_is_a_backward_stable_solve(kw):
     for y in (apply_blocks(S, x), apply_blocks(split_complex(s.inverse(a, b)), x)):
         r = np.einsum("mij,bmj->bmi", A, y) - x
         assert (np.abs(r) / (scale * np.abs(y).max(axis=2, keepdims=True))).max() < 5e-15
-    # where the split does not pay, or a finite wall breaks the symmetry, the solve stays dense
-    for other in (dict(kw, nz=33), dict(kw, wall_lower=(0.1, 1.0))):
-        assert not isinstance(RBCPlant(RBCParams(**other)).sys_wt.solver(a, b), SymmetricSolver)
+    for kind in ("numba", "numpy") if kernels.available() else ("numpy",):
+        with kernels.use(kind):
+            y = apply_blocks(S, x)  # the compiled split, and numpy's
+        r = np.einsum("mij,bmj->bmi", A, y) - x
+        assert (np.abs(r) / (scale * np.abs(y).max(axis=2, keepdims=True))).max() < 5e-15
+    # where the split does not pay (numpy, below nz = 48), or a finite wall breaks the symmetry,
+    # the solve stays dense
+    with kernels.use("numpy"):
+        assert not isinstance(RBCPlant(RBCParams(**dict(kw, nz=33))).sys_wt.solver(a, b), SymmetricSolver)
+    if kernels.available():
+        with kernels.use("numba"):
+            assert isinstance(RBCPlant(RBCParams(**dict(kw, nz=33))).sys_wt.solver(a, b), SymmetricSolver)
+    assert not isinstance(RBCPlant(RBCParams(**dict(kw, wall_lower=(0.1, 1.0)))).sys_wt.solver(a, b), SymmetricSolver)
 
 
 @pytest.mark.parametrize("ndim", [2, 3])
@@ -276,6 +289,7 @@ def test_even_odd_solve_steps_as_the_dense_one(ndim, monkeypatch):
     rng = np.random.default_rng(5)
     plants = [RBCPlant(p)]
     monkeypatch.setattr(RBCPlant, "REFLECT_MIN_ROWS", 10**9)
+    monkeypatch.setattr(RBCPlant, "REFLECT_MIN_ROWS_COMPILED", 10**9)
     plants.append(RBCPlant(p))
     z = plants[0].cheb.z
     X = np.zeros(plants[0].X.shape, complex)

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import kernels
-from .blocks import KERNEL_MAX_BATCH, GroupedBlocks, apply_blocks, split_complex
+from .blocks import GroupedBlocks, apply_blocks, split_complex
 from .threads import run_parts, split_range, threads_for
 from .schemes import PUBLIC_SCHEMES, SCHEMES, MultistepScheme, RungeKuttaScheme, get_scheme  # noqa: F401
 
@@ -177,7 +177,7 @@ class SymmetricSolver:
     def __call__(self, x: np.ndarray) -> np.ndarray:
         B, m, n = x.shape
         nt = threads_for(x.size * n, threshold=2_000_000)
-        if self._kernel is not None and B <= KERNEL_MAX_BATCH and kernels.enabled():
+        if self._kernel is not None and kernels.enabled():  # any batch: faster than numpy's dense product
             Ge, Go, sign = self._kernel
             return kernels.parity_blocks(Ge, Go, self._rep_index, sign, self.seg, np.asarray(x, dtype=complex),
                                          threads=nt)

@@ -162,43 +162,45 @@ def _parity_blocks(Ge, Go, rep, sign, seg, x, out, i0, i1):
     h = ns // 2
     odd = ns - 2 * h
     ne = h + odd
-    e = np.empty((2, seg * ne))
-    o = np.empty((2, seg * h))
-    xs = np.empty((2, n))
-    for b in range(B):
-        for i in range(i0, i1):
-            g = rep[i]
-            for r in range(n):
-                v = x[b, i, r] * sign[i, r]
-                xs[0, r] = v.real
-                xs[1, r] = v.imag
+    # the sums (e) and differences (o) of mirrored nodes of every member, real and imaginary
+    # parts as rows: each block row is then read once for the whole batch
+    e = np.empty((2 * B, seg * ne))
+    o = np.empty((2 * B, seg * h))
+    for i in range(i0, i1):
+        g = rep[i]
+        for b in range(B):
             for f in range(seg):
                 for j in range(h):
                     lo = f * ns + j
                     hi = f * ns + ns - 1 - j
-                    for p in range(2):
-                        e[p, f * ne + j] = xs[p, lo] + xs[p, hi]
-                        o[p, f * h + j] = xs[p, lo] - xs[p, hi]
+                    vl = x[b, i, lo] * sign[i, lo]
+                    vh = x[b, i, hi] * sign[i, hi]
+                    e[2 * b, f * ne + j] = vl.real + vh.real
+                    e[2 * b + 1, f * ne + j] = vl.imag + vh.imag
+                    o[2 * b, f * h + j] = vl.real - vh.real
+                    o[2 * b + 1, f * h + j] = vl.imag - vh.imag
                 if odd:
-                    for p in range(2):
-                        e[p, f * ne + h] = xs[p, f * ns + h]
-            for f in range(seg):
-                for j in range(ne):
-                    r = f * ne + j
+                    vm = x[b, i, f * ns + h] * sign[i, f * ns + h]
+                    e[2 * b, f * ne + h] = vm.real
+                    e[2 * b + 1, f * ne + h] = vm.imag
+        for f in range(seg):
+            for j in range(ne):
+                r = f * ne + j
+                ro = f * h + j
+                for b in range(B):
                     s0 = 0.0
                     s1 = 0.0
                     for c in range(seg * ne):
                         a = Ge[g, r, c]
-                        s0 += a * e[0, c]
-                        s1 += a * e[1, c]
+                        s0 += a * e[2 * b, c]
+                        s1 += a * e[2 * b + 1, c]
                     if j < h:
                         t0 = 0.0
                         t1 = 0.0
-                        ro = f * h + j
                         for c in range(seg * h):
                             a = Go[g, ro, c]
-                            t0 += a * o[0, c]
-                            t1 += a * o[1, c]
+                            t0 += a * o[2 * b, c]
+                            t1 += a * o[2 * b + 1, c]
                         out[b, i, f * ns + j] = complex(s0 + t0, s1 + t1)
                         out[b, i, f * ns + ns - 1 - j] = complex(s0 - t0, s1 - t1)
                     else:

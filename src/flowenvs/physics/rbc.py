@@ -183,14 +183,16 @@ class RBCPlant(SpectralPlant):
         ``scripts/bench_speed.py --even-odd``); below that the sums and differences cost more
         than they save (64 x 33: 1.35 times the dense solve), and the dense stack (:class:`~flowenvs.core.blocks.GroupedBlocks`, which
         also keeps one copy of the blocks that ``+ky`` and ``-ky`` share in 3D) is kept.  Finite
-        walls (a Robin row or the nodes of a dynamic wall) break the symmetry.  The same choice
-        holds with the compiled kernels (:mod:`flowenvs.core.kernels`, whose split is one pass):
-        there the split below ``nz = 48`` measured level with the dense solve at 64 x 33 and a
-        little faster at 32 x 32 x 33 (whole step 0.80 of numpy's against 0.84), too little to
-        let the backend change which solve, and so which rounding, a plant gets."""
+        walls (a Robin row or the nodes of a dynamic wall) break the symmetry.  With the compiled
+        kernels (:mod:`flowenvs.core.kernels`) the split is one compiled pass that reads each
+        block once for the whole batch, faster than numpy's dense product at every grid and
+        batch measured (64 x 33: 33 against 101 us at batch 1, 20 against 28 per member at 8),
+        so there it is used at every size (:attr:`REFLECT_MIN_ROWS_COMPILED`); the two solves
+        agree to round-off."""
         sys_wt.mass_fn = self._mass_wt
         p, n = self.params, self.nz
-        if p.wall_lower is None and p.wall_upper is None and 2 * n >= self.REFLECT_MIN_ROWS:
+        rows = self.REFLECT_MIN_ROWS_COMPILED if kernels.enabled() else self.REFLECT_MIN_ROWS
+        if p.wall_lower is None and p.wall_upper is None and 2 * n >= rows:
             sys_wt.shared_modes = self.fourier.mirror_modes()  # k^2 only: +ky and -ky (None in 2D)
             sign = np.ones((self.n_modes, 2 * n))
             sign[self._k2[:, 0] > 0, self.cheb.upper - 1] = -1.0
@@ -199,6 +201,8 @@ class RBCPlant(SpectralPlant):
     REFLECT_MIN_ROWS = 96
     """Unknowns per mode from which the (w, theta) solve uses the even/odd split (see
     :meth:`_set_structure`)."""
+    REFLECT_MIN_ROWS_COMPILED = 0
+    """The same with the compiled kernels (decided when the plant is made)."""
 
     def __getstate__(self):
         """Pickled (and deep-copied) without the work arrays: they hold views into each other,
@@ -424,10 +428,16 @@ class RBCPlant(SpectralPlant):
                 P=P, r=np.empty((B, n, npx)), H=H, Ht=Ht, F0=F[:, 0], F1=F[:, 1], F2=F[:, 2],
                 F0c0=F[:, 0, :, 0], Nt0=Nt[:, 0], Nt0f=Nt[:, 0].view(float), Nt0c0=Nt[:, 0, :, 0], Nt1=Nt[:, 1],
                 q=q, Qt=Q[:, :q].transpose(1, 0, 4, 2, 3))
-            # the compiled path's D F0 over the whole (padded) spectral row: one contiguous product
-            v.S, v.Dw, v.F0f = S, Dw, F[:, 0].view(float)
-            v.DF = np.empty((B, n, m), dtype=complex)
-            v.DFf = v.DF.view(float)
+            if kernels.available():  # the compiled path's operands, made once (rbc_kernels)
+                one = B == 1  # 2D operands: numpy's stacked product of one member costs more
+                D, pick = self.cheb.D, (lambda a: a[0] if one else a)
+                kx, k2c = np.ascontiguousarray(self._ikx[:, 0]), np.ascontiguousarray(self._k2[:, 0])
+                v.DF = np.empty((B, n, m), dtype=complex)
+                v.mm_pre = ((self._D12, pick(v.wf), pick(v.d12f)), (D, pick(v.thf), pick(v.dthf)))
+                v.mm_post = (D, pick(F[:, 0].view(float)), pick(v.DF.view(float)))
+                v.fields_args = (w, th, Dw, D2w, d[:, 2 * n :], kx, np.ascontiguousarray(self._cu[:, 0]), k2c, S,
+                                 not self._dynamic)
+                v.terms_args = (v.DF, F[:, 0], F[:, 1], F[:, 2], w, th, kx, k2c)
             v.levels = split_range(n, threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D))
             v.shares = [(self._level_views(v, l0, l1),) for l0, l1 in v.levels]
         return v
@@ -453,23 +463,19 @@ class RBCPlant(SpectralPlant):
         a view of a work buffer)."""
         n, B, m = self.nz, X.shape[0], self.n_modes
         v = self._buffers(B)
-        ikx, cu, k2 = self._ikx[:, 0], self._cu[:, 0], self._k2[:, 0]  # broadcast along the modes
         np.copyto(v.T, X.reshape(B, m, 2, n).transpose(0, 2, 3, 1))  # z-first w, theta
+        if out is None:
+            out = np.empty((v.q, B, m, 2 * n), dtype=complex)
         if kernels.enabled():  # the same stages compiled (rbc_kernels)
-            D = self.cheb.D
-            if B == 1:  # 2D operands: numpy's stacked product of one member costs more
-                np.matmul(self._D12, v.wf[0], out=v.d12f[0])
-                np.matmul(D, v.thf[0], out=v.dthf[0])
-            else:
-                np.matmul(self._D12, v.wf, out=v.d12f)
-                np.matmul(D, v.thf, out=v.dthf)
-            rk.fields_2d(v.w, v.th, v.Dw, v.D2w, v.Dth, ikx, cu, k2, v.S, not self._dynamic)
+            for A, a, o in v.mm_pre:  # Dw, D2w; Dtheta
+                np.matmul(A, a, out=o)
+            rk.fields_2d(*v.fields_args)
             run_parts(self._products_2d, v.shares)
-            np.matmul(D, v.F0f[0] if B == 1 else v.F0f, out=v.DFf[0] if B == 1 else v.DFf)
-            if out is None:
-                out = np.empty((v.q, B, m, 2 * n), dtype=complex)
-            rk.terms_2d(v.DF, v.F0, v.F1, v.F2, v.w, v.th, ikx, k2, out.reshape(v.q, B, m, 2, n))
+            A, a, o = v.mm_post  # D F0
+            np.matmul(A, a, out=o)
+            rk.terms_2d(*v.terms_args, out.reshape(v.q, B, m, 2, n))
             return out[0], (None if self._dynamic else out[1]), v.D2w
+        ikx, cu, k2 = self._ikx[:, 0], self._cu[:, 0], self._k2[:, 0]  # broadcast along the modes
         np.matmul(self._D12, v.wf, out=v.d12f)  # Dw, D2w
         np.matmul(self.cheb.D, v.thf, out=v.dthf)  # Dtheta
         np.multiply(cu, v.d12, out=v.S02)  # u = (i kx / k^2) Dw and Du
@@ -489,8 +495,6 @@ class RBCPlant(SpectralPlant):
         np.subtract(v.Nt0, np.multiply(k2, v.F1, out=v.c), out=v.Nt0)
         np.negative(v.F0c0, out=v.Nt0c0)
         np.negative(v.F2, out=v.Nt1)
-        if out is None:
-            out = np.empty((v.q, B, m, 2 * n), dtype=complex)
         np.copyto(out.reshape(v.q, B, m, 2, n), v.Qt)
         return out[0], (None if self._dynamic else out[1]), v.D2w
 
@@ -509,7 +513,7 @@ class RBCPlant(SpectralPlant):
         whatever the split)."""
         Sw, P, Ht, r, H, Pu, Pw, Pom, P3, P4, H0, H1, H2 = views
         self.fourier.to_physical_into(Sw, P)
-        if kernels.enabled():
+        if kernels.enabled():  # the products below, compiled
             rk.products_2d(Pu, Pw, Pom, P3, P4, H)
             self.fourier.to_spectral_into(H, Ht)
             return
