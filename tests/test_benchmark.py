@@ -16,6 +16,7 @@ import flowenvs  # noqa: F401  (registers the ids)
 from flowenvs.benchmark import QUICK, find_models
 from flowenvs.agents import make_agent
 from flowenvs.cli import main
+from flowenvs.core import kernels
 from flowenvs.registration import ENV_TABLE
 from repo_scripts import load_script
 
@@ -41,6 +42,7 @@ def test_benchmark_tiny_run(tmp_path, capsys):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     # provenance and settings beside the results
     assert rec["package_version"] == flowenvs.__version__ and "git_commit" in rec["provenance"]
+    assert rec["provenance"]["kernels"] == ("numba " + kernels._nb.__version__ if kernels.enabled() else "numpy")
     assert rec["seeds"] == [0] and rec["quick"] is True
     env = rec["envs"]["RBCSuppress-v0"]
     assert env["env_kwargs"] == {**QUICK["RBCSuppress-v0"], "episode_time": 0.01}

@@ -78,4 +78,8 @@ def provenance() -> dict:
         mod = sys.modules.get(name)
         if mod is not None:
             out[name] = getattr(mod, "__version__", None)
+    from .core import kernels
+
+    # which code stepped the convection plants (the same numbers to round-off)
+    out["kernels"] = f"numba {sys.modules['numba'].__version__}" if kernels.enabled() else "numpy"
     return out
