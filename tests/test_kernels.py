@@ -109,6 +109,7 @@ def _plants(cfg, B, dense=False):
     (dict(nx=32, nz=17, wall_lower=(0.1, 1.0, 1.0), wall_upper=(0.1, 1.0, 1.0)), 1,
      False, "tuple"),  # dynamic walls: dense; no mass product from the term (q = 1)
     (dict(nx=8, ny=8, nz=13, alpha_y=1.0), 2, False, "SymmetricSolver"),  # 3D: +-ky share blocks
+    (dict(nx=8, ny=8, nz=13, alpha_y=1.0), 1, True, "tuple"),  # 3D, dense: the compiled 3D term alone
 ])
 def test_plant_steps_agree_with_numpy(cfg, B, dense, solver):
     """40 steps (with the start-up step) of a perturbed plant (Ra 1e4) give the numpy path's
@@ -126,6 +127,12 @@ def test_plant_steps_agree_with_numpy(cfg, B, dense, solver):
     assert np.abs(a.X - b.X).max() <= 1e-12 * scale
     if a.Y is not None:
         assert np.abs(a.Y - b.Y).max() <= 1e-12 * np.abs(a.Y).max()
+    # the observables read the fields the compiled term builds (3D: velocity, vorticity)
+    ke = []
+    for pl, mode in pairs:
+        with kernels.use(mode):
+            ke.append(pl.kinetic_energy())
+    assert np.all(ke[0] > 0) and np.allclose(ke[1], ke[0], rtol=1e-11, atol=0)
 
 
 @numba_only

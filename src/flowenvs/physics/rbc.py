@@ -162,6 +162,8 @@ class RBCPlant(SpectralPlant):
         self._D12 = np.concatenate([c.D, c.D2])  # [Dw; D2w] in the z-first layout of the 2D term
         self._cu = self._ikx * self._inv_k2  # u = (i kx / k^2) Dw in 2D
         self._D2Tc = self._D2T.astype(complex)  # numpy would convert a real one per product
+        # i kx, i ky, k^2, 1 / k^2 as contiguous vectors: the compiled 3D term's operands
+        self._kvec = tuple(np.ascontiguousarray(a[:, 0]) for a in (self._ikx, self._iky, self._k2, self._inv_k2))
         self.stepper = BlockStepper(systems, self._explicit, p.dt, p.scheme, explicit_mass=True)
         self._sensor_P = c.interpolation_matrix(p.sensor_heights)
         self._nu_rows = np.stack([c.D[c.lower], c.D[c.upper]])  # d/dz at the walls
@@ -362,9 +364,18 @@ class RBCPlant(SpectralPlant):
 
     # ------------------------------------------------------------------ physics
     def _fields_3d(self, X, Y, buf=None):
-        """The 9 spectral fields of the 3D products and ``D^2 w`` (:func:`spectral_fields_3d`)."""
+        """The 9 spectral fields of the 3D products and ``D^2 w`` (:func:`spectral_fields_3d`;
+        its element-wise part compiled when :func:`flowenvs.core.kernels.enabled`)."""
         buf = field_buffers_3d(X.shape[0], self.n_modes, self.nz) if buf is None else buf
-        return spectral_fields_3d(X, Y, self._DT, self._D2T, self._ikx, self._iky, self._inv_k2, buf)
+        if not kernels.enabled():
+            return spectral_fields_3d(X, Y, self._DT, self._D2T, self._ikx, self._iky, self._inv_k2, buf)
+        n, S = self.nz, buf["S"]
+        w, th = X[:, :, :n], X[:, :, n : 2 * n]
+        D2w = w @ self._D2T
+        np.matmul(th, self._DT, out=S[:, 8])  # D theta
+        ikx, iky, _, inv_k2 = self._kvec
+        rk.fields_3d(w, th, Y, w @ self._DT, D2w, Y @ self._DT, ikx, iky, inv_k2, S)
+        return S, D2w
 
     def _velocity(self, X, Y):
         """Spectral u, v, w, their vorticity and theta (flat modes)."""
@@ -582,6 +593,17 @@ class RBCPlant(SpectralPlant):
             buf = self._buf[("3d", B)] = field_buffers_3d(B, self.n_modes, n)
             buf["lp"] = self.fourier.level_products((B,), 9, 4, n, self._LEVELS_3D)
         S, D2w = self._fields_3d(X, Y, buf)
+        if kernels.enabled():  # the same stages compiled (rbc_kernels)
+            ikx, iky, k2, _ = self._kvec
+            Hh = buf["lp"](S, rk.rotational_products)
+            G = buf.get("G")
+            if G is None:
+                G = buf["G"] = np.empty((B, self.n_modes, n), dtype=complex)
+            rk.flux_3d(Hh, ikx, iky, G)
+            N = np.empty((B, self.n_modes, 2 * n), dtype=complex)
+            Ne = np.empty((B, self.n_modes, n), dtype=complex)
+            rk.terms_3d(Hh, G @ self._DT, ikx, iky, k2, N, Ne)
+            return [N, Ne], D2w
         ikx, iky = self._ikx, self._iky
         Hh = buf["lp"](S, rotational_products)
         Hx, Hy, Hz, Ht = (Hh[:, i] for i in range(4))

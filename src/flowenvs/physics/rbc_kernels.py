@@ -2,8 +2,8 @@
 :func:`flowenvs.core.kernels.enabled`; :meth:`RBCPlant._explicit_2d_chunk` keeps the numpy
 form, which gives the same numbers to round-off).
 
-Arrays are in the plant's ``zfirst`` layout ``(B, nz, modes)``; mode 0 is ``kx = 0`` (the mean
-flow ``U`` and ``Theta``).  Each kernel replaces a run of numpy calls on small arrays whose
+The 2D arrays are in the plant's ``zfirst`` layout ``(B, nz, modes)``, the 3D ones mode-major
+``(B, modes, nz)`` (flat modes); mode 0 is the mean mode (``U``, ``Theta``; in 3D also ``V``).  Each kernel replaces a run of numpy calls on small arrays whose
 per-call cost dominates a small plant's step.
 """
 
@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from ..core.kernels import jit
 
-__all__ = ["fields_2d", "products_2d", "terms_2d"]
+__all__ = ["fields_2d", "products_2d", "terms_2d", "fields_3d", "products_3d", "flux_3d", "terms_3d",
+           "rotational_products"]
 
 
 def _fields_2d(w, th, Dw, D2w, Dth, ikx, cu, k2, S, mass):
@@ -71,6 +72,100 @@ def _terms_2d(DF0, F0, F1, F2, w, th, ikx, k2, out):
                     out[1, b, j, 1, z] = th[b, z, j]
 
 
+def _fields_3d(w, th, Y, Dw, D2w, Deta, ikx, iky, inv_k2, S):
+    """The first 8 of the 9 spectral fields of :func:`~flowenvs.physics.rbc_operators.spectral_fields_3d`
+    into ``S (B, 9, modes, nz)`` (u, v, w, omega, i kx theta, i ky theta; the ninth, D theta, is
+    the caller's product), from ``w``, ``theta``, ``eta = Y`` and ``Dw``, ``D^2 w``, ``D eta``."""
+    B, m, n = Y.shape
+    for b in range(B):
+        for z in range(n):  # the mean mode: U, V, 0, -dV/dz, dU/dz, 0
+            S[b, 0, 0, z] = w[b, 0, z]
+            S[b, 1, 0, z] = Y[b, 0, z]
+            S[b, 2, 0, z] = 0.0
+            S[b, 3, 0, z] = -Deta[b, 0, z]
+            S[b, 4, 0, z] = Dw[b, 0, z]
+            S[b, 5, 0, z] = 0.0
+            S[b, 6, 0, z] = ikx[0] * th[b, 0, z]
+            S[b, 7, 0, z] = iky[0] * th[b, 0, z]
+        for i in range(1, m):
+            kx = ikx[i]
+            ky = iky[i]
+            c = inv_k2[i]
+            for z in range(n):
+                wv = w[b, i, z]
+                e = Y[b, i, z]
+                dw = Dw[b, i, z]
+                d2w = D2w[b, i, z]
+                de = Deta[b, i, z]
+                t = th[b, i, z]
+                du = c * (kx * d2w + ky * de)
+                dv = c * (ky * d2w - kx * de)
+                S[b, 0, i, z] = c * (kx * dw + ky * e)
+                S[b, 1, i, z] = c * (ky * dw - kx * e)
+                S[b, 2, i, z] = wv
+                S[b, 3, i, z] = ky * wv - dv
+                S[b, 4, i, z] = du - kx * wv
+                S[b, 5, i, z] = e
+                S[b, 6, i, z] = kx * t
+                S[b, 7, i, z] = ky * t
+
+
+def _products_3d(P, H):
+    """``u x omega`` and ``-u . grad theta`` at the padded nodes (``P (B, 9, L, ny, nx)``, ``H
+    (B, 4, L, ny, nx)``): :func:`~flowenvs.physics.rbc_operators.rotational_products`."""
+    B, _, L, ny, nx = P.shape
+    for b in range(B):
+        for l in range(L):
+            for y in range(ny):
+                for x in range(nx):
+                    u = P[b, 0, l, y, x]
+                    v = P[b, 1, l, y, x]
+                    w = P[b, 2, l, y, x]
+                    ox = P[b, 3, l, y, x]
+                    oy = P[b, 4, l, y, x]
+                    oz = P[b, 5, l, y, x]
+                    H[b, 0, l, y, x] = v * oz - w * oy
+                    H[b, 1, l, y, x] = w * ox - u * oz
+                    H[b, 2, l, y, x] = u * oy - v * ox
+                    H[b, 3, l, y, x] = -(u * P[b, 6, l, y, x] + v * P[b, 7, l, y, x] + w * P[b, 8, l, y, x])
+
+
+def _flux_3d(Hh, ikx, iky, G):
+    """``G = i kx H_x + i ky H_y`` (``Hh (B, 4, modes, nz)``), whose ``D`` the caller forms."""
+    B, _, m, n = Hh.shape
+    for b in range(B):
+        for i in range(m):
+            for z in range(n):
+                G[b, i, z] = ikx[i] * Hh[b, 0, i, z] + iky[i] * Hh[b, 1, i, z]
+
+
+def _terms_3d(Hh, DG, ikx, iky, k2, N, Ne):
+    """``N = [h_w | h_theta]`` and ``h_eta`` of the 3D term: ``h_w = -D G - k^2 H_z``, ``h_theta
+    = H_theta``, ``h_eta = i kx H_y - i ky H_x``; in the mean mode ``H_x`` and ``H_y`` (the mean
+    flow's forcing)."""
+    B, _, m, n = Hh.shape
+    for b in range(B):
+        for i in range(m):
+            for z in range(n):
+                if i == 0:
+                    N[b, 0, z] = Hh[b, 0, 0, z]
+                    Ne[b, 0, z] = Hh[b, 1, 0, z]
+                else:
+                    N[b, i, z] = -DG[b, i, z] - k2[i] * Hh[b, 2, i, z]
+                    Ne[b, i, z] = ikx[i] * Hh[b, 1, i, z] - iky[i] * Hh[b, 0, i, z]
+                N[b, i, n + z] = Hh[b, 3, i, z]
+
+
+def rotational_products(P, H, T):
+    """:func:`~flowenvs.physics.rbc_operators.rotational_products` compiled (the product a
+    :class:`~flowenvs.core.fourier.LevelProducts` call takes; ``T`` is not needed)."""
+    products_3d(P, H)
+
+
 fields_2d = jit(_fields_2d)
 products_2d = jit(_products_2d)
 terms_2d = jit(_terms_2d)
+fields_3d = jit(_fields_3d)
+products_3d = jit(_products_3d)
+flux_3d = jit(_flux_3d)
+terms_3d = jit(_terms_3d)
