@@ -340,9 +340,10 @@ class RBCTask:
         p, cfg = self.plant, self.config
         with np.errstate(all="ignore"):
             nu = p.nusselt()
+            ke, cfl = p.kinetic_energy_and_cfl()
             d = dict(
-                nu_lower=nu[:, 0], nu_upper=nu[:, 1], kinetic_energy=p.kinetic_energy(),
-                control_norm=p.wall_rms(), time=p.t.copy(), cfl=p.cfl(), theta_rms=p.theta_rms(),
+                nu_lower=nu[:, 0], nu_upper=nu[:, 1], kinetic_energy=ke,
+                control_norm=p.wall_rms(), time=p.t.copy(), cfl=cfl, theta_rms=p.theta_rms(),
             )
             if self._planes == 2:  # both walls: the rms of the two applied patterns together
                 ms_up = p.fourier.mean_square(p.spectral(p.wall_upper[:, :, None]))[..., 0]

@@ -215,5 +215,8 @@ class SpectralPlant:
 
     def _local_spacing(self) -> np.ndarray:
         """The smaller Chebyshev spacing next to each node (the CFL length across the layer)."""
-        d = np.diff(self.cheb.z)
-        return np.minimum(np.r_[d[0], d], np.r_[d, d[-1]])
+        out = self.__dict__.get("_dz_local")
+        if out is None:
+            d = np.diff(self.cheb.z)
+            out = self._dz_local = np.minimum(np.r_[d[0], d], np.r_[d, d[-1]])
+        return out

@@ -651,9 +651,9 @@ class RBCPlant(SpectralPlant):
         ms = self.fourier.mean_square(self.spectral(a_flat))
         return self.cheb.integrate(ms)
 
-    def kinetic_energy(self) -> np.ndarray:
+    def kinetic_energy(self, _q=None) -> np.ndarray:
         """Volume-mean kinetic energy ``<|u|^2>/2`` in (kappa/d)^2, shape ``(B,)``."""
-        q = self._velocity(self.X, self.Y)
+        q = self._velocity(self.X, self.Y) if _q is None else _q
         e = self._volume_mean_square(q["u"]) + self._volume_mean_square(q["w"])
         if "v" in q:
             e = e + self._volume_mean_square(q["v"])
@@ -688,7 +688,13 @@ class RBCPlant(SpectralPlant):
         """Physical theta on the (unpadded) grid, ``(B, [ny,] nx, nz)``."""
         return self.fourier.to_physical(self.theta, padded=False)
 
-    def cfl(self) -> np.ndarray:
+    def kinetic_energy_and_cfl(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`kinetic_energy` and :meth:`cfl` from one evaluation of the velocity (the same
+        numbers; what an env reads every step)."""
+        q = self._velocity(self.X, self.Y)
+        return self.kinetic_energy(q), self.cfl(q)
+
+    def cfl(self, _q=None) -> np.ndarray:
         """Advective CFL number ``dt max_nodes(|u|/dx + |v|/dy + |w|/dz_local)``, ``(B,)``.
 
         ``dz_local`` is the smaller Chebyshev spacing next to each node (the spacing is
@@ -697,8 +703,12 @@ class RBCPlant(SpectralPlant):
         """
         f = self.fourier
         dz_loc = self._local_spacing()
-        u, v, w = (f.to_physical(a, padded=False) for a in self.velocity())
-        c = np.abs(u) * (f.n[-1] / f.lengths[-1]) + np.abs(w) / dz_loc
+        q = self._velocity(self.X, self.Y) if _q is None else _q
+        # u, w (and v in 3D) in one transform call (2D has no v to transform)
+        fields = [q["u"], q["w"]] + ([q["v"]] if f.ndim == 2 else [])
+        a = np.stack(fields, axis=1)
+        phys = f.to_physical(a.reshape(a.shape[:2] + self.mode_shape + a.shape[-1:]), padded=False)
+        c = np.abs(phys[:, 0]) * (f.n[-1] / f.lengths[-1]) + np.abs(phys[:, 1]) / dz_loc
         if f.ndim == 2:
-            c = c + np.abs(v) * (f.n[0] / f.lengths[0])
+            c = c + np.abs(phys[:, 2]) * (f.n[0] / f.lengths[0])
         return self.params.dt * c.reshape(self.batch, -1).max(axis=1)
