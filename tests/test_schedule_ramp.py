@@ -133,10 +133,10 @@ def test_scheduled_law_switches_to_the_nearest_log_ra():
         s.set_rayleigh(-1.0)
 
 
-@pytest.mark.expensive
 def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
     """The learners' class along the report's route (rolls at 1e4 -> 1.5e4 -> 2e4, 64 x 33 at the
-    learners' control time 2e-3; 28-40 s: expensive, as the LQG ramp above).  Measured
+    learners' control time 2e-3; 28-40 s with numpy's step, 13 s with the compiled kernels, so in
+    the default suite again).  Measured
     2026-12-24: the law designed at each Ra with the plane means of its readings removed ends
     the stages at KE / KE_0 = 9.4e-21, 1.3e-16, 8.6e-15 (Nu - 1 = 2.5e-14 at the end), its action
     below 9e-7 of the bound after the first stage; the same laws on the raw readings saturate every point in the conduction transient
