@@ -166,3 +166,28 @@ def test_mode_ranges_on_threads_change_nothing():
         assert np.array_equal(whole[b : b + 1], kernels.parity_blocks(Ge, Go, sol._rep_index, sign, 2, xb[b : b + 1]))
     A = rng.standard_normal((pl.n_modes, 2 * pl.nz, 2 * pl.nz))
     assert np.array_equal(kernels.real_blocks(A, x), kernels.real_blocks(A, x, threads=2))
+
+
+@numba_only
+@pytest.mark.parametrize("three_d", [False, True])
+def test_channel_steps_agree_with_numpy(three_d):
+    """The channel's even/odd solves (complex blocks: the mean flow's advection is implicit)
+    compiled: a perturbed, actuated channel stepped 30 times gives numpy's state to round-off."""
+    from flowenvs.physics.channel import ChannelParams, ChannelPlant
+
+    kw = dict(nx=8, ny=25, dt=0.02) if not three_d else dict(nx=8, nz=8, beta=1.0, ny=17, dt=0.02)
+    p = ChannelParams(**kw)
+    plants = []
+    for mode in ("numpy", "numba"):
+        with kernels.use(mode):
+            pl = ChannelPlant(p)
+            sol = pl.stepper.systems[0].solver(pl.stepper.scheme.a[0], pl.stepper.dt * pl.stepper.scheme.b[0])
+            assert type(sol).__name__ == "SymmetricSolver" and np.iscomplexobj(sol._kernel[0])
+            V, E = pl.random_perturbation(np.random.default_rng(7), 0.05)
+            pl.reset(V, E)
+            pl.step(pl.travelling_wave(0.05, -2.0), nsteps=30)
+        plants.append(pl)
+    a, b = plants
+    for name in ("V", "E") if three_d else ("V",):
+        x, y = getattr(a, name), getattr(b, name)
+        assert np.abs(x).max() > 1e-4 and np.abs(x - y).max() <= 1e-12 * np.abs(x).max(), name

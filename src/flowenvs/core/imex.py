@@ -130,8 +130,10 @@ class SymmetricSolver:
             Ge = se[:, None] * Ge * se[None, :]
             Go = 0.5 * Go
             self.blocks = [split_complex(Ge), split_complex(Go)]
-            if kernels.available() and not np.iscomplexobj(Ge) and not np.iscomplexobj(Go):
-                self._kernel = (np.ascontiguousarray(Ge), np.ascontiguousarray(Go),
+            if kernels.available():
+                cplx = np.iscomplexobj(Ge) or np.iscomplexobj(Go)
+                kind = complex if cplx else float
+                self._kernel = (np.ascontiguousarray(Ge, dtype=kind), np.ascontiguousarray(Go, dtype=kind),
                                 np.ascontiguousarray(self.sign))
             # the rows the sign flips (for some mode), with the signs there
             flip = np.flatnonzero((self.sign < 0).any(axis=0))
@@ -172,7 +174,7 @@ class SymmetricSolver:
             return R[:, :c], R[:, c:]
         return R[:, :c, :k] - R[:, c:, k:], R[:, :c, k:] + R[:, c:, :k]
 
-    _kernel = None  # (Ge, Go, sign) for kernels.parity_blocks: real even/odd blocks
+    _kernel = None  # (Ge, Go, sign) for kernels.parity_blocks: the even/odd blocks (real or complex)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         B, m, n = x.shape

@@ -213,19 +213,62 @@ def _parity_blocks(Ge, Go, rep, sign, seg, x, out, i0, i1):
 _parity_blocks_jit = jit(_parity_blocks)
 
 
+def _parity_blocks_complex(Ge, Go, rep, sign, seg, x, out, i0, i1):
+    """:func:`_parity_blocks` for complex blocks (the channel's operators carry ``i kx U``)."""
+    B, m, n = x.shape
+    ns = n // seg
+    h = ns // 2
+    odd = ns - 2 * h
+    ne = h + odd
+    e = np.empty((B, seg * ne), dtype=np.complex128)
+    o = np.empty((B, seg * h), dtype=np.complex128)
+    for i in range(i0, i1):
+        g = rep[i]
+        for b in range(B):
+            for f in range(seg):
+                for j in range(h):
+                    lo = f * ns + j
+                    hi = f * ns + ns - 1 - j
+                    vl = x[b, i, lo] * sign[i, lo]
+                    vh = x[b, i, hi] * sign[i, hi]
+                    e[b, f * ne + j] = vl + vh
+                    o[b, f * h + j] = vl - vh
+                if odd:
+                    e[b, f * ne + h] = x[b, i, f * ns + h] * sign[i, f * ns + h]
+        for f in range(seg):
+            for j in range(ne):
+                r = f * ne + j
+                ro = f * h + j
+                for b in range(B):
+                    s = 0j
+                    for c in range(seg * ne):
+                        s += Ge[g, r, c] * e[b, c]
+                    if j < h:
+                        t = 0j
+                        for c in range(seg * h):
+                            t += Go[g, ro, c] * o[b, c]
+                        out[b, i, f * ns + j] = s + t
+                        out[b, i, f * ns + ns - 1 - j] = s - t
+                    else:
+                        out[b, i, f * ns + h] = s
+
+
+_parity_blocks_complex_jit = jit(_parity_blocks_complex)
+
+
 def parity_blocks(Ge, Go, rep, sign, segments, x, out=None, threads: int = 1) -> np.ndarray:
     """The even/odd solve of :class:`~flowenvs.core.imex.SymmetricSolver` in one pass: the
     rows of ``x (B, m, n)`` scaled by ``sign (m, n)``, each of the ``segments`` fields split
     into the sums and differences of mirrored nodes, the real blocks ``Ge[rep[i]]`` and
     ``Go[rep[i]]`` (their normalisation folded in, as the solver keeps them) applied, and the
-    halves recombined.  ``threads``: the modes in that many ranges on threads (each mode's
-    result is the same whatever the split)."""
+    halves recombined (real or complex blocks, both of one kind).  ``threads``: the modes in
+    that many ranges on threads (each mode's result is the same whatever the split)."""
     if out is None:
         out = np.empty(x.shape, dtype=complex)
     seg = int(segments)
+    fn = _parity_blocks_complex_jit if np.iscomplexobj(Ge) else _parity_blocks_jit
     if threads == 1:
-        _parity_blocks_jit(Ge, Go, rep, sign, seg, x, out, 0, x.shape[1])
+        fn(Ge, Go, rep, sign, seg, x, out, 0, x.shape[1])
     else:
-        run_parts(lambda i0, i1: _parity_blocks_jit(Ge, Go, rep, sign, seg, x, out, i0, i1),
-                  split_range(x.shape[1], threads))
+        run_parts(lambda i0, i1: fn(Ge, Go, rep, sign, seg, x, out, i0, i1), split_range(x.shape[1], threads))
     return out
