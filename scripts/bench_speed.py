@@ -133,19 +133,10 @@ def main(argv=None):
         ("RBC 3D", "32 x 32 x 33", dict(nx=32, ny=32, alpha_y=1.0, nz=33), "RBCSuppress3D-v0", dict(nx=32, ny=32, nz=33)),
     ]
     if args.presets:  # the preset grids beyond those above (plant only: the env would spin up)
-        from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D
-
-        have = {g for _, g, *_ in configs}
-        for r in PRESETS_2D:
-            g = f"{r.nx} x {r.nz}"
-            if g not in have:
-                configs.append(("RBC 2D", g, dict(nx=r.nx, nz=r.nz, dt=r.dt), None, None))
-                have.add(g)
-        for r in PRESETS_3D:
-            g = f"{r.nx} x {r.nx} x {r.nz}"
-            if g not in have:
-                configs.append(("RBC 3D", g, dict(nx=r.nx, ny=r.nx, alpha_y=1.0, nz=r.nz, dt=r.dt), None, None))
-                have.add(g)
+        first = [(name.split()[1], cfg) for name, _, cfg, *_ in configs]
+        for dim, cfg in _preset_grids(first)[len(first):]:
+            g = f"{cfg['nx']} x {cfg['nz']}" if dim == "2D" else f"{cfg['nx']} x {cfg['ny']} x {cfg['nz']}"
+            configs.append((f"RBC {dim}", g, cfg, None, None))
     batches = (1, 8) if args.quick else (1, 8, 64)
     for plant_name, grid, cfg, env_id, env_kw in configs:
         big = cfg["nx"] * cfg["nz"] * cfg.get("ny", 1) > 128 * 65
@@ -321,13 +312,46 @@ def channel_main(argv=None):
     print("\n".join(lines))
 
 
+def _preset_grids(first):
+    """``first`` (a list of ``(dim, RBCParams kwargs)``) and then the convection presets' grids
+    not in it."""
+    from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D
+
+    grids = list(first)
+    have = {(c["nx"], c["nz"], c.get("ny")) for _, c in grids}
+    for dim, rows in (("2D", PRESETS_2D), ("3D", PRESETS_3D)):
+        for r in rows:
+            c = dict(nx=r.nx, nz=r.nz, dt=r.dt) if dim == "2D" else dict(nx=r.nx, ny=r.nx, alpha_y=1.0, nz=r.nz, dt=r.dt)
+            if (c["nx"], c["nz"], c.get("ny")) not in have:
+                grids.append((dim, c))
+                have.add((c["nx"], c["nz"], c.get("ny")))
+    return grids
+
+
+def _paired_row(p, dim, B, runs, rounds, clock):
+    """Step the plants of ``runs`` (``(plant, context)``: each steps within its context manager)
+    in turn, ``rounds`` times; print the markdown row: the first two medians (µs per plant-step)
+    and the median of their paired ratios."""
+    n = max(2, int(150 * 64 * 33 / (p.nx * p.nz * (p.ny or 1) * B)))
+    times = [[] for _ in runs]
+    for _ in range(rounds):
+        for (pl, ctx), acc in zip(runs, times):
+            with ctx():
+                t = clock()
+                pl.step(nsteps=n)
+                acc.append((clock() - t) / n / B)
+    a, b = (np.array(t) for t in times)
+    grid = f"{p.nx} x {p.nz}" if dim == "2D" else f"{p.nx} x {p.ny} x {p.nz}"
+    print(f"| {grid} | {B} | {np.median(a) * 1e6:.0f} | {np.median(b) * 1e6:.0f} | {np.median(a / b):.2f} |", flush=True)
+
+
 def kernels_main(argv=None):
     """``--kernels``: the convection step with the compiled kernels (numba) against the numpy
     code, two plants of one grid and batch stepping in turn in one process (each built and
     stepped under its setting); prints the medians and the median of the paired ratios
     (compiled / numpy)."""
     from flowenvs.core import kernels
-    from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D, RBCParams
+    from flowenvs.physics.rbc import RBCParams
 
     if not kernels.available():
         raise SystemExit("--kernels needs numba (pip install 'flowenvs[fast]')")
@@ -341,48 +365,33 @@ def kernels_main(argv=None):
     clock = time.process_time if args.clock == "process" else time.perf_counter
     grids = [("2D", dict(nx=64, nz=33)), ("2D", dict(nx=128, nz=65)), ("3D", dict(nx=32, ny=32, alpha_y=1.0, nz=33))]
     if args.presets:
-        have = {(c["nx"], c["nz"], c.get("ny")) for _, c in grids}
-        for dim, rows in (("2D", PRESETS_2D), ("3D", PRESETS_3D)):
-            for r in rows:
-                c = dict(nx=r.nx, nz=r.nz, dt=r.dt) if dim == "2D" else dict(nx=r.nx, ny=r.nx, alpha_y=1.0, nz=r.nz, dt=r.dt)
-                if (c["nx"], c["nz"], c.get("ny")) not in have:
-                    grids.append((dim, c))
-                    have.add((c["nx"], c["nz"], c.get("ny")))
+        grids = _preset_grids(grids)
     print("| grid | N | compiled µs / plant-step | numpy µs / plant-step | compiled / numpy (paired median) |")
     print("|---|---|---|---|---|")
     for dim, cfg in grids:
         p = RBCParams(**cfg)
-        size = p.nx * p.nz * (p.ny or 1)
         for B in args.batches:
-            if B * size > 64 * 64 * 33 * 8:  # the large grids: small batches only
+            if B * p.nx * p.nz * (p.ny or 1) > 64 * 64 * 33 * 8:  # the large grids: small batches only
                 continue
-            plants = []
+            runs = []
             for mode in ("numba", "numpy"):
                 with kernels.use(mode):
                     pl = rbc_plant(p, B)
                     pl.step(nsteps=2)
-                plants.append((pl, mode))
-            n = max(2, int(150 * 64 * 33 / (size * B)))
-            times = ([], [])
-            for _ in range(args.rounds):
-                for (pl, mode), acc in zip(plants, times):
-                    with kernels.use(mode):
-                        t = clock()
-                        pl.step(nsteps=n)
-                        acc.append((clock() - t) / n / B)
-            tc, tn = (np.array(a) for a in times)
-            grid = f"{p.nx} x {p.nz}" if dim == "2D" else f"{p.nx} x {p.ny} x {p.nz}"
-            print(f"| {grid} | {B} | {np.median(tc) * 1e6:.0f} | {np.median(tn) * 1e6:.0f} | "
-                  f"{np.median(tc / tn):.2f} |", flush=True)
+                runs.append((pl, lambda mode=mode: kernels.use(mode)))
+            _paired_row(p, dim, B, runs, args.rounds, clock)
 
 
 def even_odd_main(argv=None):
     """``--even-odd``: the convection step with the even/odd split of the (w, theta) solve
     against the same plant with the dense solve (``RBCPlant.REFLECT_MIN_ROWS`` raised), the two
     stepping in turn in one process; prints the medians and the median of the paired ratios
-    (split / dense) per grid and batch, for the grids that use the split (nz >= 48)."""
+    (split / dense) per grid and batch, for the grids that use the split (nz >= 48; every grid
+    with the compiled kernels)."""
+    from contextlib import nullcontext
+
     from flowenvs.core import kernels
-    from flowenvs.physics.rbc import PRESETS_2D, PRESETS_3D, RBCParams, RBCPlant
+    from flowenvs.physics.rbc import RBCParams, RBCPlant
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--even-odd", action="store_true")
@@ -391,11 +400,9 @@ def even_odd_main(argv=None):
     ap.add_argument("--clock", choices=("wall", "process"), default="process")
     args = ap.parse_args(argv)
     clock = time.process_time if args.clock == "process" else time.perf_counter
-    grids = [("2D", dict(nx=128, nz=65))] + [("2D", dict(nx=r.nx, nz=r.nz, dt=r.dt)) for r in PRESETS_2D]
-    grids += [("3D", dict(nx=r.nx, ny=r.nx, alpha_y=1.0, nz=r.nz, dt=r.dt)) for r in PRESETS_3D]
     print("| grid | N | split µs / plant-step | dense µs / plant-step | split / dense (paired median) |")
     print("|---|---|---|---|---|")
-    for dim, cfg in grids:
+    for dim, cfg in _preset_grids([("2D", dict(nx=128, nz=65))]):
         if 2 * cfg["nz"] < (RBCPlant.REFLECT_MIN_ROWS_COMPILED if kernels.enabled() else RBCPlant.REFLECT_MIN_ROWS):
             continue
         p = RBCParams(**cfg)
@@ -405,17 +412,7 @@ def even_odd_main(argv=None):
             split, dense = rbc_plant(p, B), rbc_plant(p, B, even_odd=False)
             for pl in (split, dense):
                 pl.step(nsteps=2)
-            n = max(2, int(150 * 64 * 33 / (p.nx * p.nz * (p.ny or 1) * B)))
-            ts, td = [], []
-            for _ in range(args.rounds):
-                for pl, acc in ((split, ts), (dense, td)):
-                    t = clock()
-                    pl.step(nsteps=n)
-                    acc.append((clock() - t) / n / B)
-            ts, td = np.array(ts), np.array(td)
-            grid = f"{p.nx} x {p.nz}" if dim == "2D" else f"{p.nx} x {p.ny} x {p.nz}"
-            print(f"| {grid} | {B} | {np.median(ts) * 1e6:.0f} | {np.median(td) * 1e6:.0f} | "
-                  f"{np.median(ts / td):.2f} |", flush=True)
+            _paired_row(p, dim, B, [(split, nullcontext), (dense, nullcontext)], args.rounds, clock)
 
 
 if __name__ == "__main__":

@@ -501,14 +501,14 @@ class BlockStepper:
         return rhs
 
     def _terms(self, sch):
-        """The history terms of a multistep right-hand side, ``(j, key, coefficient)`` in the
-        order the sums are formed (cached per scheme)."""
+        """The history terms of a multistep right-hand side, ``(j, key)`` in the order the sums
+        are formed, and their coefficients as an array (cached per scheme)."""
         out = self._plans.get(sch.name)
         if out is None:
             dt = self.dt
-            out = self._plans[sch.name] = [
-                (j, key, coef) for j in range(1, sch.steps + 1)
-                for key, coef in (("Mx", -sch.a[j]), ("Lx", dt * sch.b[j]), ("N", dt * sch.c[j])) if coef]
+            plan = [(j, key, coef) for j in range(1, sch.steps + 1)
+                    for key, coef in (("Mx", -sch.a[j]), ("Lx", dt * sch.b[j]), ("N", dt * sch.c[j])) if coef]
+            out = self._plans[sch.name] = ([(j, key) for j, key, _ in plan], np.array([c for *_, c in plan]))
         return out
 
     def _groups(self, B):
@@ -542,25 +542,24 @@ class BlockStepper:
         dt = self.dt
         new = list(states) if groups[0][1] is None else [np.empty_like(x) for x in states]
         for sch, idx in groups:
-            terms = self._terms(sch)
+            terms, coefs = self._terms(sch)
             for i, s in enumerate(self.systems):
-                coefs, arrs = [], []
-                for j, key, coef in terms:
+                arrs = []
+                for j, key in terms:
                     h = self._hist[j - 1][i]
                     if key == "Lx" and h["Lx"] is None:
                         if j != 1:
                             raise RuntimeError(f"scheme {sch.name} needs L x^(n+1-{j}), which was not kept")
                         h["Lx"] = s.linear(states[i])
-                    coefs.append(coef)
                     arrs.append(h[key] if idx is None else h[key][idx])
                 g = bc_values[i] if bc_values is not None else None
                 if g is not None and idx is not None:
                     g = g[idx]
                 rhs = kernels.combine(coefs, arrs, s._con_idx, g) if kernels.enabled() else None
                 if rhs is None:  # numpy: the same sums
-                    rhs = coefs[0] * arrs[0]
+                    rhs = float(coefs[0]) * arrs[0]
                     for coef, term in zip(coefs[1:], arrs[1:]):
-                        _axpy(coef, term, rhs)
+                        _axpy(float(coef), term, rhs)
                     s.zero_constraint_rows(rhs)
                     if g is not None:
                         rhs += g

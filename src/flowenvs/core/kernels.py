@@ -113,12 +113,16 @@ def real_blocks(A: np.ndarray, x: np.ndarray, modes=None, blocks=None, out: np.n
             modes = blocks = _IDENTITY[m] = np.arange(m, dtype=np.int64)
     if out is None:
         out = np.empty(x.shape[:2] + (A.shape[1],), dtype=complex)
-    if threads == 1:
-        _real_blocks_jit(A, modes, blocks, x, out)
-    else:
-        run_parts(lambda q0, q1: _real_blocks_jit(A, modes[q0:q1], blocks[q0:q1], x, out),
-                  split_range(modes.shape[0], threads))
+    _in_ranges(lambda q0, q1: _real_blocks_jit(A, modes[q0:q1], blocks[q0:q1], x, out), modes.shape[0], threads)
     return out
+
+
+def _in_ranges(fn, n: int, threads: int) -> None:
+    """``fn(i0, i1)`` over ``[0, n)``: one call, or ``threads`` ranges on threads."""
+    if threads == 1:
+        fn(0, n)
+    else:
+        run_parts(fn, split_range(n, threads))
 
 
 def _combine(coefs, terms, con_m, con_r, g, has_g, out):
@@ -154,8 +158,8 @@ def combine(coefs, terms, con_idx, g=None) -> np.ndarray | None:
         if t.dtype != np.complex128 or t.shape != shape or not t.flags.c_contiguous:
             return None
     out = np.empty(shape, dtype=complex)
-    _combine_jit(coefs if isinstance(coefs, np.ndarray) else np.asarray(coefs, dtype=float), tuple(terms),
-                 con_idx[0], con_idx[1], _NO_G if g is None else g, g is not None, out)
+    _combine_jit(np.asarray(coefs, dtype=float), tuple(terms), con_idx[0], con_idx[1], _NO_G if g is None else g,
+                 g is not None, out)
     return out
 
 
@@ -267,8 +271,5 @@ def parity_blocks(Ge, Go, rep, sign, segments, x, out=None, threads: int = 1) ->
         out = np.empty(x.shape, dtype=complex)
     seg = int(segments)
     fn = _parity_blocks_complex_jit if np.iscomplexobj(Ge) else _parity_blocks_jit
-    if threads == 1:
-        fn(Ge, Go, rep, sign, seg, x, out, 0, x.shape[1])
-    else:
-        run_parts(lambda i0, i1: fn(Ge, Go, rep, sign, seg, x, out, i0, i1), split_range(x.shape[1], threads))
+    _in_ranges(lambda i0, i1: fn(Ge, Go, rep, sign, seg, x, out, i0, i1), x.shape[1], threads)
     return out

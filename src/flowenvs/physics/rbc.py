@@ -162,8 +162,6 @@ class RBCPlant(SpectralPlant):
         self._D12 = np.concatenate([c.D, c.D2])  # [Dw; D2w] in the z-first layout of the 2D term
         self._cu = self._ikx * self._inv_k2  # u = (i kx / k^2) Dw in 2D
         self._D2Tc = self._D2T.astype(complex)  # numpy would convert a real one per product
-        # i kx, i ky, k^2, 1 / k^2 as contiguous vectors: the compiled 3D term's operands
-        self._kvec = tuple(np.ascontiguousarray(a[:, 0]) for a in (self._ikx, self._iky, self._k2, self._inv_k2))
         self.stepper = BlockStepper(systems, self._explicit, p.dt, p.scheme, explicit_mass=True)
         self._sensor_P = c.interpolation_matrix(p.sensor_heights)
         self._nu_rows = np.stack([c.D[c.lower], c.D[c.upper]])  # d/dz at the walls
@@ -367,15 +365,8 @@ class RBCPlant(SpectralPlant):
         """The 9 spectral fields of the 3D products and ``D^2 w`` (:func:`spectral_fields_3d`;
         its element-wise part compiled when :func:`flowenvs.core.kernels.enabled`)."""
         buf = field_buffers_3d(X.shape[0], self.n_modes, self.nz) if buf is None else buf
-        if not kernels.enabled():
-            return spectral_fields_3d(X, Y, self._DT, self._D2T, self._ikx, self._iky, self._inv_k2, buf)
-        n, S = self.nz, buf["S"]
-        w, th = X[:, :, :n], X[:, :, n : 2 * n]
-        D2w = w @ self._D2T
-        np.matmul(th, self._DT, out=S[:, 8])  # D theta
-        ikx, iky, _, inv_k2 = self._kvec
-        rk.fields_3d(w, th, Y, w @ self._DT, D2w, Y @ self._DT, ikx, iky, inv_k2, S)
-        return S, D2w
+        return spectral_fields_3d(X, Y, self._DT, self._D2T, self._ikx, self._iky, self._inv_k2, buf,
+                                  compiled=kernels.enabled())
 
     def _velocity(self, X, Y):
         """Spectral u, v, w, their vorticity and theta (flat modes)."""
@@ -442,11 +433,11 @@ class RBCPlant(SpectralPlant):
             if kernels.available():  # the compiled path's operands, made once (rbc_kernels)
                 one = B == 1  # 2D operands: numpy's stacked product of one member costs more
                 D, pick = self.cheb.D, (lambda a: a[0] if one else a)
-                kx, k2c = np.ascontiguousarray(self._ikx[:, 0]), np.ascontiguousarray(self._k2[:, 0])
+                kx, k2c = self._ikx[:, 0], self._k2[:, 0]
                 v.DF = np.empty((B, n, m), dtype=complex)
                 v.mm_pre = ((self._D12, pick(v.wf), pick(v.d12f)), (D, pick(v.thf), pick(v.dthf)))
                 v.mm_post = (D, pick(F[:, 0].view(float)), pick(v.DF.view(float)))
-                v.fields_args = (w, th, Dw, D2w, d[:, 2 * n :], kx, np.ascontiguousarray(self._cu[:, 0]), k2c, S,
+                v.fields_args = (w, th, Dw, D2w, d[:, 2 * n :], kx, self._cu[:, 0], k2c, S,
                                  not self._dynamic)
                 v.terms_args = (v.DF, F[:, 0], F[:, 1], F[:, 2], w, th, kx, k2c)
             v.levels = split_range(n, threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D))
@@ -594,7 +585,7 @@ class RBCPlant(SpectralPlant):
             buf["lp"] = self.fourier.level_products((B,), 9, 4, n, self._LEVELS_3D)
         S, D2w = self._fields_3d(X, Y, buf)
         if kernels.enabled():  # the same stages compiled (rbc_kernels)
-            ikx, iky, k2, _ = self._kvec
+            ikx, iky, k2 = self._ikx[:, 0], self._iky[:, 0], self._k2[:, 0]
             Hh = buf["lp"](S, rk.rotational_products)
             G = buf.get("G")
             if G is None:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..core import BlockSystem, ChebyshevGrid
 from .plant_base import horizontal_velocity
+from . import rbc_kernels as rk
 
 __all__ = [
     "RA_C", "K_C", "check_wall", "check_wall_kinds", "is_dynamic", "wall_robin", "conduction_profile",
@@ -359,12 +360,13 @@ def field_buffers_3d(B: int, modes: int, nz: int) -> dict:
                 Du=np.empty(shape, dtype=complex), Dv=np.empty(shape, dtype=complex))
 
 
-def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf):
+def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False):
     """The 9 spectral fields of the 3D products, ``S (B, 9, modes, nz)`` (flat modes): u, v, w,
     omega, i kx theta, i ky theta, D theta (the mean mode: U, V, 0, -dV/dz, dU/dz, 0), and
     ``D^2 w``, for ``X = [w | theta ...]`` and ``Y = eta`` (``DT``, ``D2T``: the transposed
     Chebyshev derivatives; ``ikx``, ``iky``, ``inv_k2``: ``(modes, 1)``), into the arrays of
-    ``buf`` (:func:`field_buffers_3d`)."""
+    ``buf`` (:func:`field_buffers_3d`).  ``compiled``: the element-wise part in one compiled pass
+    (:func:`~flowenvs.physics.rbc_kernels.fields_3d`; the same values to round-off)."""
     n = Y.shape[-1]
     S, c, Du, Dv = buf["S"], buf["c"], buf["Du"], buf["Dv"]
     u, v, wt, ox, oy, oz, tx, ty, tz = (S[:, i] for i in range(9))
@@ -372,6 +374,10 @@ def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf):
     Dw = w @ DT
     D2w = w @ D2T
     Deta = Y @ DT
+    if compiled:
+        np.matmul(th, DT, out=tz)
+        rk.fields_3d(w, th, Y, Dw, D2w, Deta, ikx[:, 0], iky[:, 0], inv_k2[:, 0], S)
+        return S, D2w
     np.copyto(wt, w)
     wt[:, 0] = 0.0
     horizontal_velocity(ikx, iky, inv_k2, Dw, Y, out=(u, v), work=c)
