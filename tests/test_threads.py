@@ -78,7 +78,11 @@ def test_column_shares_of_a_product_are_the_one_thread_product_bit_for_bit():
     assert threads.split_range(512, 3, 64) == [(0, 192), (192, 320), (320, 512)]
 
 
-def test_threaded_convection_products_are_the_single_thread_ones_bit_for_bit(monkeypatch):
+@pytest.mark.parametrize("batch", [1, 3])
+def test_threaded_convection_products_are_the_single_thread_ones_bit_for_bit(monkeypatch, batch):
+    """The 3D convection term on two threads gives the one-thread state bit for bit: one
+    member with its level blocks split (LevelProducts.THREAD_WORK), three with the member
+    groups split (groups of 2 and 1, each thread with its own buffers, levels unsplit)."""
     from flowenvs.core.fourier import LevelProducts
     from flowenvs.physics.rbc import RBCParams, RBCPlant
 
@@ -86,24 +90,32 @@ def test_threaded_convection_products_are_the_single_thread_ones_bit_for_bit(mon
     for setting in ("1", "2"):
         monkeypatch.setattr(threads, "_SETTING", setting)
         monkeypatch.setattr(LevelProducts, "THREAD_WORK", 0)
-        pl = RBCPlant(RBCParams(Ra=5e3, nx=16, ny=16, alpha_y=1.0, nz=17, dt=4e-4), batch=2)
+        monkeypatch.setattr(RBCPlant, "THREAD_WORK_3D", 0)
+        monkeypatch.setattr(RBCPlant, "_LEVELS_3D", 5)  # 4 level blocks
+        pl = RBCPlant(RBCParams(Ra=5e3, nx=16, ny=16, alpha_y=1.0, nz=17, dt=4e-4), batch=batch)
         X = pl.X.copy()
         X[:, 1:] += 1e-2 * np.random.default_rng(0).standard_normal(X[:, 1:].shape)
         pl.reset(X=X)
         pl.step(None, nsteps=4)
-        lp = next(b["lp"] for k, b in pl._buf.items() if k[0] == "3d")
-        out.append((len(lp.shares), pl.X.copy()))
-    assert out[0][0] == 1 and out[1][0] == 2
+        shares = {k: len(b["lp"].shares) for k, b in pl._buf.items() if k[0] == "3d"}
+        out.append((shares, pl.X.copy()))
+    if batch == 1:
+        assert out[0][0] == {("3d", 1): 1} and out[1][0] == {("3d", 1): 2}
+    else:
+        assert out[0][0] == {("3d", 2): 1, ("3d", 1): 1}
+        assert out[1][0] == {("3d", 2, 0): 1, ("3d", 1, 1): 1}
     assert np.abs(out[0][1]).max() > 1e-3 and np.array_equal(out[0][1], out[1][1])
 
 
 def test_threaded_2d_convection_products_are_the_single_thread_ones_bit_for_bit(monkeypatch):
-    """The 2D convection term with its level ranges on threads (RBCPlant.THREAD_WORK_2D) gives
-    the one-thread state bit for bit, for one member and for a batch."""
+    """The 2D convection term on threads gives the one-thread state bit for bit: one member with
+    its level ranges split (RBCPlant.THREAD_WORK_2D), a batch of 3 in member chunks (one chunk of
+    2 and one of 1, each thread with its own buffers), and a batch of 20 (at most 8 members a
+    chunk, as even as they go: two chunks of 5 on each thread)."""
     from flowenvs.physics.rbc import RBCParams, RBCPlant
 
     monkeypatch.setattr(RBCPlant, "THREAD_WORK_2D", 0)
-    for batch in (1, 3):
+    for batch in (1, 3, 20):
         out = []
         for setting in ("1", "2"):
             monkeypatch.setattr(threads, "_SETTING", setting)
@@ -112,6 +124,12 @@ def test_threaded_2d_convection_products_are_the_single_thread_ones_bit_for_bit(
             X[:, 1:] += 1e-2 * np.random.default_rng(batch).standard_normal(X[:, 1:].shape)
             pl.reset(X=X)
             pl.step(None, nsteps=4)
-            out.append((pl._buf[batch].levels, pl.X.copy()))
-        assert out[0][0] == [(0, 17)] and out[1][0] == [(0, 8), (8, 17)]
+            out.append(({k: v.levels for k, v in pl._buf.items()}, pl.X.copy()))
+        if batch == 1:
+            assert out[0][0] == {1: [(0, 17)]} and out[1][0] == {1: [(0, 8), (8, 17)]}
+        elif batch == 3:
+            assert out[0][0] == {3: [(0, 17)]} and out[1][0] == {(2, 0): [(0, 17)], (1, 1): [(0, 17)]}
+        else:
+            assert out[0][0] == {7: [(0, 17)], 6: [(0, 17)]}  # one thread: chunks of 7, 7, 6
+            assert out[1][0] == {(5, 0): [(0, 17)], (5, 1): [(0, 17)]}
         assert np.abs(out[0][1] - X).max() > 1e-4 and np.array_equal(out[0][1], out[1][1])

@@ -218,9 +218,10 @@ class FourierGrid:
         r2c_into(f, -1, half)
         return c2c_into(half[..., : self.nkx], -2, True, out)
 
-    def level_products(self, lead: tuple, n_in: int, n_out: int, nz: int, levels: int | None = None) -> "LevelProducts":
+    def level_products(self, lead: tuple, n_in: int, n_out: int, nz: int, levels: int | None = None,
+                       threads: int | None = None) -> "LevelProducts":
         """Kept buffers and transforms for :class:`LevelProducts` (two periodic directions)."""
-        return LevelProducts(self, lead, n_in, n_out, nz, levels)
+        return LevelProducts(self, lead, n_in, n_out, nz, levels, threads)
 
     def to_physical(self, a: np.ndarray, padded: bool = True, size=None, zfirst: bool = False) -> np.ndarray:
         """Spectral ``(..., *mode_shape, nz)`` to physical ``(..., *grid, nz)``.
@@ -349,17 +350,19 @@ class LevelProducts:
     ``(*lead, n_out, modes, nz)``, in a kept buffer (overwritten by the next call).  The
     transforms are those of ``to_physical`` / ``to_spectral`` with ``zfirst=True`` (pocketfft
     gives the same values whatever the layout), so the results are the same bit for bit.
+    ``threads``: the level blocks on that many threads (None: :data:`THREAD_WORK` decides).
     """
 
     BLOCK_BYTES = 3 << 18
     """The padded physical fields of one level block, about (``levels=None`` picks the count)."""
-    THREAD_WORK = 1_500_000
+    THREAD_WORK = 100_000
     """Padded physical values of the inputs (all levels) from which the blocks run on threads
-    (:func:`~flowenvs.core.threads.threads_for`): on this 2-core machine two threads took the
-    products of the 48 x 48 x 49 convection step from 22 to 17 ms and gave nothing at
-    32 x 32 x 33 (0.7 of this)."""
+    (:func:`~flowenvs.core.threads.threads_for`): on this 2-core machine (2026-12-24, with the
+    compiled products, wall clock) two threads took the single 32 x 32 x 33 convection step
+    from 7.5-7.7 to 5.8-6.0 ms and 16 x 16 x 25 (130 000 values) from 1.5 to 1.15-1.25 ms."""
 
-    def __init__(self, grid: FourierGrid, lead: tuple, n_in: int, n_out: int, nz: int, levels: int | None = None):
+    def __init__(self, grid: FourierGrid, lead: tuple, n_in: int, n_out: int, nz: int, levels: int | None = None,
+                 threads: int | None = None):
         if grid.ndim != 2:
             raise ValueError("LevelProducts is for two periodic directions")
         lead = tuple(lead)
@@ -381,32 +384,33 @@ class LevelProducts:
         # the level blocks in one contiguous run per thread, each thread with its own work
         # buffers (the blocks are independent: the same results whatever the split)
         blocks = [(l0, min(nz, l0 + levels)) for l0 in range(0, nz, levels)]
-        nt = threads_for(int(np.prod(lead)) * n_in * nz * npy * npx, threshold=self.THREAD_WORK)
+        nt = threads if threads is not None else \
+            threads_for(int(np.prod(lead)) * n_in * nz * npy * npx, threshold=self.THREAD_WORK)
         self.shares = []
         for b0, b1 in split_range(len(blocks), nt):
             self.shares.append((blocks[b0:b1], dict(
                 H=np.empty(lead + (n_out, self.levels, npy, npx)), T=np.empty(lead + (self.levels, npy, npx)),
                 bin=grid.level_buffers(lead + (n_in,), self.levels), bout=grid.level_buffers(lead + (n_out,), self.levels))))
 
-    def _blocks(self, blocks, buf, product):
+    def _blocks(self, S5, blocks, buf, product):
         g = self.grid
+        a = S5.ndim - 3
+        perm, back = tuple(range(a)) + (a + 2, a, a + 1), tuple(range(a)) + (a + 1, a + 2, a)
         for l0, l1 in blocks:
-            P = g.levels_to_physical(self.spec[..., l0:l1, :, :], buf["bin"])
+            spec, hout = self.spec[..., l0:l1, :, :], self.hout[..., l0:l1, :, :]
+            for src, dst in self.rows_in:  # (..., rows, nkx, levels) -> (..., levels, rows, nkx)
+                spec[..., dst, :] = S5[..., src, :, l0:l1].transpose(perm)
+            P = g.levels_to_physical(spec, buf["bin"])
             H = buf["H"][..., : l1 - l0, :, :]
             product(P, H, buf["T"][..., : l1 - l0, :, :])
-            g.levels_to_spectral(H, buf["bout"], self.hout[..., l0:l1, :, :])
+            g.levels_to_spectral(H, buf["bout"], hout)
+            for src, dst in self.rows_out:  # (..., levels, rows, nkx) -> (..., rows, nkx, levels)
+                self.out[..., src, :, l0:l1] = hout[..., dst, :].transpose(back)
 
     def __call__(self, S: np.ndarray, product) -> np.ndarray:
         g, nz = self.grid, self.nz
         ny, nkx = g.mode_shape
-        lead = S.shape[:-2]
-        S5 = S.reshape(lead + (ny, nkx, nz))
-        a = len(lead)
-        perm = tuple(range(a)) + (a + 2, a, a + 1)
-        for src, dst in self.rows_in:  # (..., rows, nkx, nz) -> (..., nz, rows, nkx)
-            self.spec[..., dst, :] = S5[..., src, :, :].transpose(perm)
-        run_parts(self._blocks, [(blocks, buf, product) for blocks, buf in self.shares])
-        back = tuple(range(a)) + (a + 1, a + 2, a)
-        for src, dst in self.rows_out:  # (..., nz, rows, nkx) -> (..., rows, nkx, nz)
-            self.out[..., src, :, :] = self.hout[..., dst, :].transpose(back)
+        S5 = S.reshape(S.shape[:-2] + (ny, nkx, nz))
+        # each block's levels transposed in and back on the thread that transforms them
+        run_parts(self._blocks, [(S5, blocks, buf, product) for blocks, buf in self.shares])
         return self.out.reshape(self.out.shape[:-3] + (self.n_modes, nz))

@@ -91,6 +91,13 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
+def _chunk(B: int, most: int, threads: int) -> int:
+    """Members per chunk of a batch of ``B`` stepped in chunks of at most ``most`` on
+    ``threads`` threads: the same number of chunks on every thread, as even as they go."""
+    per_thread = -(-B // (threads * most))
+    return -(-B // (threads * per_thread))
+
+
 class RBCPlant(SpectralPlant):
     """Batched pseudo-spectral DNS of Rayleigh-Benard convection.
 
@@ -402,16 +409,18 @@ class RBCPlant(SpectralPlant):
         np.subtract(d2w, out[:, 1:, :n], out=out[:, 1:, :n])
         return out
 
-    def _buffers(self, B):
+    def _buffers(self, B, slot=None):
         """Work arrays of the 2D nonlinear term for batch size ``B`` and their views (made once:
-        a step only fills them).
+        a step only fills them).  ``slot``: the buffers of one thread of the member chunks of a
+        large batch (:meth:`_explicit_2d`; their levels in one share: the thread is the split).
 
         The nonlinear term works in the ``zfirst`` layout ``(B, field, nz, modes)``: the
         Fourier transforms then run along contiguous rows, and the real Chebyshev
         derivative matrices act on a complex field viewed as real ``(nz, 2 modes)``
         (one real matrix product instead of a complex one of four times the work).
         """
-        v = self._buf.get(B)
+        key = B if slot is None else (B, slot)
+        v = self._buf.get(key)
         if v is None:
             m, n, npx = self.n_modes, self.nz, self.fourier.npad[-1]
             Q = np.empty((B, 2, 2, n, m), dtype=complex)  # [N_w, N_theta], [w, theta] (then M x)
@@ -421,7 +430,7 @@ class RBCPlant(SpectralPlant):
             Ht = np.empty((B, 3, n, npx // 2 + 1), dtype=complex)
             S, F, (Nt, T), q = Sw[..., :m], Ht[..., :m], (Q[:, 0], Q[:, 1]), 1 if self._dynamic else 2
             w, th, Dw, D2w = T[:, 0], T[:, 1], d[:, :n], d[:, n : 2 * n]
-            v = self._buf[B] = SimpleNamespace(
+            v = self._buf[key] = SimpleNamespace(
                 T=T, w=w, th=th, wf=w.view(float), thf=th.view(float), w1=w[..., 1:], wc0=w[:, :, 0],
                 d12f=d[:, : 2 * n].view(float), dthf=d[:, 2 * n :].view(float), d12=d[:, : 2 * n].reshape(B, 2, n, m),
                 Dth=d[:, 2 * n :], Dwc0=Dw[:, :, 0], D2w=D2w, D2w1=D2w[..., 1:],
@@ -440,7 +449,8 @@ class RBCPlant(SpectralPlant):
                 v.fields_args = (w, th, Dw, D2w, d[:, 2 * n :], kx, self._cu[:, 0], k2c, S,
                                  not self._dynamic)
                 v.terms_args = (v.DF, F[:, 0], F[:, 1], F[:, 2], w, th, kx, k2c)
-            v.levels = split_range(n, threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D))
+            nt = 1 if slot is not None else threads_for(B * 5 * n * npx, threshold=self.THREAD_WORK_2D)
+            v.levels = split_range(n, nt)
             v.shares = [(self._level_views(v, l0, l1),) for l0, l1 in v.levels]
         return v
 
@@ -450,21 +460,28 @@ class RBCPlant(SpectralPlant):
         """The 2D nonlinear term, the mass product (None with dynamic walls) and ``D^2 w``
         (z-first) of ``X``, in member chunks."""
         B = X.shape[0]
-        c = self._CHUNK
+        nt = 1 if B == 1 else threads_for(B * 5 * self.nz * self.fourier.npad[-1], threshold=self.THREAD_WORK_2D)
+        c = _chunk(B, self._CHUNK, nt)
         if B <= c:
             return self._explicit_2d_chunk(X)
         out = np.empty((1 if self._dynamic else 2,) + X.shape, dtype=complex)
         D2w = np.empty((B, self.nz, self.n_modes), dtype=complex)
-        for i in range(0, B, c):
-            D2w[i : i + c] = self._explicit_2d_chunk(X[i : i + c], out[:, i : i + c])[2]
+        starts = list(range(0, B, c))
+        shares = split_range(len(starts), nt)
+
+        def chunks(i0, i1, slot):  # one thread's chunks, with its own buffers
+            for i in starts[i0:i1]:
+                D2w[i : i + c] = self._explicit_2d_chunk(X[i : i + c], out[:, i : i + c], slot)[2]
+
+        run_parts(chunks, [(i0, i1, None if len(shares) == 1 else s) for s, (i0, i1) in enumerate(shares)])
         return out[0], (None if self._dynamic else out[1]), D2w
 
-    def _explicit_2d_chunk(self, X, out=None):
+    def _explicit_2d_chunk(self, X, out=None, slot=None):
         """``(N, Mx, D2w)`` of ``X``: the 2D nonlinear term and (without dynamic walls) the
         mass product, into ``out`` ``(2, B, modes, 2 nz)`` if given, and ``D^2 w`` (z-first,
-        a view of a work buffer)."""
+        a view of a work buffer; ``slot``: :meth:`_buffers`)."""
         n, B, m = self.nz, X.shape[0], self.n_modes
-        v = self._buffers(B)
+        v = self._buffers(B, slot)
         np.copyto(v.T, X.reshape(B, m, 2, n).transpose(0, 2, 3, 1))  # z-first w, theta
         if out is None:
             out = np.empty((v.q, B, m, 2 * n), dtype=complex)
@@ -534,6 +551,9 @@ class RBCPlant(SpectralPlant):
     alone (94 000) 1.07-1.15, a loss."""
 
     _CHUNK_3D = 2
+    THREAD_WORK_3D = 200_000
+    """Padded physical input values of a 3D batch (members x 9 fields x nz x padded grid) from
+    which its member groups run on threads (:func:`~flowenvs.core.threads.threads_for`)."""
     _LEVELS_3D = None  # wall-normal levels per block of the 3D products (None: LevelProducts picks)
 
     def _explicit(self, states, t):
@@ -563,26 +583,38 @@ class RBCPlant(SpectralPlant):
         if Y is None:
             N, mx, d2w = self._explicit_2d(X)
             return [N], np.swapaxes(d2w, 1, 2), mx
-        if X.shape[0] <= self._CHUNK_3D:
+        # members in small groups: the working set stays in cache, the temporaries small; on
+        # threads, each thread its own groups (the same values whatever the split)
+        B = X.shape[0]
+        nt = 1 if B == 1 else threads_for(B * 9 * self.nz * int(np.prod(self.fourier.npad)), self.THREAD_WORK_3D)
+        c = _chunk(B, self._CHUNK_3D, nt)
+        if B <= c:
             N, d2w = self._explicit_3d(X, Y)
             return N, d2w, None
-        # members in small groups: the working set stays in cache, the temporaries small
-        c = self._CHUNK_3D
         N = [np.empty_like(X), np.empty_like(Y)]
         d2w = np.empty_like(Y)
-        for i in range(0, X.shape[0], c):
-            (N[0][i : i + c], N[1][i : i + c]), d2w[i : i + c] = self._explicit_3d(X[i : i + c], Y[i : i + c])
+        starts = list(range(0, B, c))
+        shares = split_range(len(starts), nt)
+
+        def chunks(i0, i1, slot):
+            for i in starts[i0:i1]:
+                (N[0][i : i + c], N[1][i : i + c]), d2w[i : i + c] = self._explicit_3d(X[i : i + c], Y[i : i + c], slot)
+
+        run_parts(chunks, [(i0, i1, None if len(shares) == 1 else s) for s, (i0, i1) in enumerate(shares)])
         return N, d2w, None
 
-    def _explicit_3d(self, X, Y):
+    def _explicit_3d(self, X, Y, slot=None):
         """The 3D nonlinear terms of ``X``, ``Y`` and ``D^2 w``: the fields of :meth:`_fields_3d`
         in kept arrays, their products on the padded grid a few levels at a time
-        (:class:`~flowenvs.core.fourier.LevelProducts`)."""
+        (:class:`~flowenvs.core.fourier.LevelProducts`).  ``slot``: the buffers of one thread
+        of the member groups (their levels on that thread alone)."""
         B, n = X.shape[0], self.nz
-        buf = self._buf.get(("3d", B))
+        key = ("3d", B) if slot is None else ("3d", B, slot)
+        buf = self._buf.get(key)
         if buf is None:
-            buf = self._buf[("3d", B)] = field_buffers_3d(B, self.n_modes, n)
-            buf["lp"] = self.fourier.level_products((B,), 9, 4, n, self._LEVELS_3D)
+            buf = self._buf[key] = field_buffers_3d(B, self.n_modes, n)
+            buf["lp"] = self.fourier.level_products((B,), 9, 4, n, self._LEVELS_3D,
+                                                    threads=None if slot is None else 1)
         S, D2w = self._fields_3d(X, Y, buf)
         if kernels.enabled():  # the same stages compiled (rbc_kernels)
             ikx, iky, k2 = self._ikx[:, 0], self._iky[:, 0], self._k2[:, 0]
