@@ -6,6 +6,7 @@ Usage::
         [--clock wall|process] [--out results/bench]
     python scripts/bench_speed.py --even-odd [--rounds 9] [--batches 1 8]   # the split solve against the dense one
     python scripts/bench_speed.py --kernels [--presets] [--rounds 9] [--batches 1 8 64]   # compiled against numpy
+    python scripts/bench_speed.py --threads [--presets] [--rounds 9] [--batches 1 8 64]   # one thread against auto
 
 Prints, for each configuration, microseconds per solver step (per batch and per
 plant) and env steps per second, and the cost of the FFTs a step needs (the
@@ -382,6 +383,42 @@ def kernels_main(argv=None):
             _paired_row(p, dim, B, runs, args.rounds, clock)
 
 
+def threads_main(argv=None):
+    """``--threads``: the convection step on one thread (``FLOWENVS_THREADS=1``) against the
+    default (``auto``: up to 2 threads, where a step is large enough), two plants of one grid and
+    batch stepping in turn in one process, wall clock; prints the medians and the median of the
+    paired ratios (auto / one thread)."""
+    from flowenvs.core import threads
+    from flowenvs.physics.rbc import RBCParams
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--threads", action="store_true")
+    ap.add_argument("--presets", action="store_true", help="add the convection presets' grids")
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
+    ap.add_argument("--clock", choices=("wall", "process"), default="wall")
+    args = ap.parse_args(argv)
+    clock = time.process_time if args.clock == "process" else time.perf_counter
+    grids = [("2D", dict(nx=64, nz=33)), ("2D", dict(nx=128, nz=65)), ("3D", dict(nx=32, ny=32, alpha_y=1.0, nz=33))]
+    if args.presets:
+        grids = _preset_grids(grids)
+    print(f"{args.clock} clock, {len(os.sched_getaffinity(0))} cores for this process")
+    print("| grid | N | auto µs / plant-step | one thread µs / plant-step | auto / one (paired median) |")
+    print("|---|---|---|---|---|")
+    for dim, cfg in grids:
+        p = RBCParams(**cfg)
+        for B in args.batches:
+            if B * p.nx * p.nz * (p.ny or 1) > 64 * 64 * 33 * 8:  # the large grids: small batches only
+                continue
+            runs = []
+            for setting in ("auto", "1"):
+                with threads.use(setting):
+                    pl = rbc_plant(p, B)
+                    pl.step(nsteps=2)
+                runs.append((pl, lambda setting=setting: threads.use(setting)))
+            _paired_row(p, dim, B, runs, args.rounds, clock)
+
+
 def even_odd_main(argv=None):
     """``--even-odd``: the convection step with the even/odd split of the (w, theta) solve
     against the same plant with the dense solve (``RBCPlant.REFLECT_MIN_ROWS`` raised), the two
@@ -424,5 +461,7 @@ if __name__ == "__main__":
         even_odd_main()
     elif "--kernels" in sys.argv:
         kernels_main()
+    elif "--threads" in sys.argv:
+        threads_main()
     else:
         main()

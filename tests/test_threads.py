@@ -36,6 +36,20 @@ def test_bad_setting_is_refused(monkeypatch):
         threads.threads_for(10**9)
 
 
+def test_use_sets_the_count_within_its_block_only():
+    keep = threads._SETTING
+    with threads.use(3):
+        assert threads.threads_for(1) == 3
+        with threads.use("auto"):
+            assert threads.threads_for(1) == 1  # below the threshold
+    assert threads._SETTING == keep
+    for bad in ("0", "-1", "two", 1.5):
+        with pytest.raises(ValueError, match="FLOWENVS_THREADS"):
+            with threads.use(bad):
+                pass
+    assert threads._SETTING == keep
+
+
 def _run(monkeypatch, setting, batch):
     monkeypatch.setattr(threads, "_SETTING", setting)
     p = ChannelParams(nx=16, ny=33, nz=16, Re=2000.0, alpha=0.5, beta=1.5, dt=0.005)
@@ -109,12 +123,13 @@ def test_threaded_convection_products_are_the_single_thread_ones_bit_for_bit(mon
 
 def test_threaded_2d_convection_products_are_the_single_thread_ones_bit_for_bit(monkeypatch):
     """The 2D convection term on threads gives the one-thread state bit for bit: one member with
-    its level ranges split (RBCPlant.THREAD_WORK_2D), a batch of 3 in member chunks (one chunk of
+    its level ranges split (RBCPlant.THREAD_WORK_2D), a batch (THREAD_WORK_2D_BATCH) of 3 in member chunks (one chunk of
     2 and one of 1, each thread with its own buffers), and a batch of 20 (at most 8 members a
     chunk, as even as they go: two chunks of 5 on each thread)."""
     from flowenvs.physics.rbc import RBCParams, RBCPlant
 
     monkeypatch.setattr(RBCPlant, "THREAD_WORK_2D", 0)
+    monkeypatch.setattr(RBCPlant, "THREAD_WORK_2D_BATCH", 0)
     for batch in (1, 3, 20):
         out = []
         for setting in ("1", "2"):

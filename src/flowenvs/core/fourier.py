@@ -355,11 +355,12 @@ class LevelProducts:
 
     BLOCK_BYTES = 3 << 18
     """The padded physical fields of one level block, about (``levels=None`` picks the count)."""
-    THREAD_WORK = 100_000
+    THREAD_WORK = 300_000
     """Padded physical values of the inputs (all levels) from which the blocks run on threads
     (:func:`~flowenvs.core.threads.threads_for`): on this 2-core machine (2026-12-24, with the
     compiled products, wall clock) two threads took the single 32 x 32 x 33 convection step
-    from 7.5-7.7 to 5.8-6.0 ms and 16 x 16 x 25 (130 000 values) from 1.5 to 1.15-1.25 ms."""
+    (684 000 values) from 7.5-7.7 to 5.8-6.0 ms (paired medians 0.79-0.81), 48 x 48 x 49 0.79;
+    16 x 16 x 25 (130 000) measured 0.8 in one run and 1.11-1.12 in two paired ones: left on one."""
 
     def __init__(self, grid: FourierGrid, lead: tuple, n_in: int, n_out: int, nz: int, levels: int | None = None,
                  threads: int | None = None):

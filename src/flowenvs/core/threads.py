@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 
 import numpy as np
 
-__all__ = ["threads_for", "limit_auto", "run_parts", "split_range", "matmul_columns"]
+__all__ = ["threads_for", "limit_auto", "use", "run_parts", "split_range", "matmul_columns"]
 
 _SETTING = os.environ.get("FLOWENVS_THREADS", "auto")
 _AUTO_MAX = 2
@@ -38,6 +39,23 @@ def limit_auto(n: int) -> None:
     worker processes that each already take a core."""
     global _AUTO_MAX
     _AUTO_MAX = max(1, int(n))
+
+
+@contextmanager
+def use(setting):
+    """Within the block, ``setting`` (as ``FLOWENVS_THREADS``: a positive integer or ``auto``)
+    decides; restored after.  Work arrays made inside keep the split they were made with (the
+    level shares of a plant's buffers), so make and step a plant under the same setting."""
+    global _SETTING
+    setting = str(setting)
+    if setting != "auto" and not (setting.isdigit() and int(setting) >= 1):
+        raise ValueError(f"FLOWENVS_THREADS must be a positive integer or 'auto', got {setting!r}")
+    keep = _SETTING
+    _SETTING = setting
+    try:
+        yield
+    finally:
+        _SETTING = keep
 
 
 def threads_for(work: int, threshold: int = 100_000) -> int:

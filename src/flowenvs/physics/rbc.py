@@ -460,7 +460,7 @@ class RBCPlant(SpectralPlant):
         """The 2D nonlinear term, the mass product (None with dynamic walls) and ``D^2 w``
         (z-first) of ``X``, in member chunks."""
         B = X.shape[0]
-        nt = 1 if B == 1 else threads_for(B * 5 * self.nz * self.fourier.npad[-1], threshold=self.THREAD_WORK_2D)
+        nt = 1 if B == 1 else threads_for(B * 5 * self.nz * self.fourier.npad[-1], threshold=self.THREAD_WORK_2D_BATCH)
         c = _chunk(B, self._CHUNK, nt)
         if B <= c:
             return self._explicit_2d_chunk(X)
@@ -543,17 +543,29 @@ class RBCPlant(SpectralPlant):
         self.fourier.to_spectral_into(H, Ht)
 
     THREAD_WORK_2D = 150_000
-    """Padded physical input values of a 2D chunk (members x 5 fields x nz x padded nx) from which
-    its transforms and products run on threads, level ranges split between them
+    """Padded physical input values of a 2D chunk (members x 5 fields x nz x padded nx) stepped as
+    one (a single member, or a batch below :data:`THREAD_WORK_2D_BATCH`) from which its
+    transforms and products run on threads, level ranges split between them
     (:func:`~flowenvs.core.threads.threads_for`; ``FLOWENVS_THREADS``).  On this 2-core machine
     (2026-12-23, paired step medians two threads / one): 512 x 97 0.88, 384 x 65 0.86 and, in
     chunks of 8 members, 192 x 49 0.82 and 128 x 65 0.92 (work 187 000 to 564 000); 256 x 49
     alone (94 000) 1.07-1.15, a loss."""
 
+    THREAD_WORK_2D_BATCH = 200_000
+    """Padded physical input values of a 2D batch (all members) from which its member chunks run
+    on threads, each thread its own chunks and buffers, levels unsplit.  Wall clock on this
+    2-core machine (2026-12-24, `bench_speed.py --threads`, paired medians two threads / one):
+    64 x 33 N = 64 0.63 (95 against 152 us per plant-step), N = 16 0.63-0.78, N = 10-12 0.98-1.13
+    (a loss: chunks of 5-6 members leave the Python between the compiled calls contending for
+    the lock); 128 x 65 N = 8 0.63, 192 x 33 N = 8 0.60, 256 x 49 N = 8 0.66."""
+
     _CHUNK_3D = 2
     THREAD_WORK_3D = 200_000
     """Padded physical input values of a 3D batch (members x 9 fields x nz x padded grid) from
-    which its member groups run on threads (:func:`~flowenvs.core.threads.threads_for`)."""
+    which its member groups run on threads, each thread its own groups and buffers
+    (:func:`~flowenvs.core.threads.threads_for`).  Wall clock on this 2-core machine (2026-12-24,
+    paired medians two threads / one): 32 x 32 x 33 N = 8 0.56-0.63, N = 2 0.58; 16 x 16 x 25
+    N = 2 (259 000 values) 0.72, N = 8 0.61-0.89."""
     _LEVELS_3D = None  # wall-normal levels per block of the 3D products (None: LevelProducts picks)
 
     def _explicit(self, states, t):
