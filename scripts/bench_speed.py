@@ -383,6 +383,29 @@ def kernels_main(argv=None):
             _paired_row(p, dim, B, runs, args.rounds, clock)
 
 
+def core_probe(rounds: int = 5) -> float:
+    """Median over ``rounds`` of (two threads) / (one thread) wall time of the same independent
+    BLAS work: about 0.5 when two cores are free for this process, about 1 when the second is
+    taken (on a shared machine it comes and goes; the threads' rows are worth what it says)."""
+    from flowenvs.core.threads import run_parts
+
+    a = np.random.default_rng(0).standard_normal((300, 300))
+
+    def work(_):
+        for _ in range(40):
+            a @ a
+
+    ratios = []
+    for _ in range(rounds):
+        t = time.perf_counter()
+        work(0), work(1)
+        t1 = time.perf_counter() - t
+        t = time.perf_counter()
+        run_parts(work, [(0,), (1,)])
+        ratios.append((time.perf_counter() - t) / t1)
+    return float(np.median(ratios))
+
+
 def threads_main(argv=None):
     """``--threads``: the convection step on one thread (``FLOWENVS_THREADS=1``) against the
     default (``auto``: up to 2 threads, where a step is large enough), two plants of one grid and
@@ -402,7 +425,8 @@ def threads_main(argv=None):
     grids = [("2D", dict(nx=64, nz=33)), ("2D", dict(nx=128, nz=65)), ("3D", dict(nx=32, ny=32, alpha_y=1.0, nz=33))]
     if args.presets:
         grids = _preset_grids(grids)
-    print(f"{args.clock} clock, {len(os.sched_getaffinity(0))} cores for this process")
+    print(f"{args.clock} clock, {len(os.sched_getaffinity(0))} cores for this process; core probe "
+          f"(independent work on two threads / one, about 0.5 with two free cores): {core_probe():.2f}")
     print("| grid | N | auto µs / plant-step | one thread µs / plant-step | auto / one (paired median) |")
     print("|---|---|---|---|---|")
     for dim, cfg in grids:
@@ -417,6 +441,7 @@ def threads_main(argv=None):
                     pl.step(nsteps=2)
                 runs.append((pl, lambda setting=setting: threads.use(setting)))
             _paired_row(p, dim, B, runs, args.rounds, clock)
+    print(f"core probe at the end: {core_probe():.2f}")
 
 
 def even_odd_main(argv=None):
