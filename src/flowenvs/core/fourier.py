@@ -371,8 +371,7 @@ class LevelProducts:
         if levels is None:
             levels = round(self.BLOCK_BYTES / (8 * n_in * int(np.prod(lead)) * npy * npx))
         levels = max(1, min(int(levels), nz))
-        levels = -(-nz // -(-nz // levels))  # the same count of blocks, as even as they go
-        self.grid, self.nz, self.levels = grid, nz, levels
+        self.grid, self.nz = grid, nz
         s_lo, d_lo, s_hi, d_hi = grid.pad_rows()
         # rows into the padded spectrum (without padding the Nyquist row takes part, as in
         # to_physical) and rows back (the Nyquist row stays zero, as to_spectral leaves it)
@@ -382,16 +381,18 @@ class LevelProducts:
         self.hout = np.empty(lead + (n_out, nz, npy, nkx), dtype=complex)
         self.out = np.zeros(lead + (n_out, ny, nkx, nz), dtype=complex)
         self.n_modes = ny * nkx
-        # the level blocks in one contiguous run per thread, each thread with its own work
-        # buffers (the blocks are independent: the same results whatever the split)
-        blocks = [(l0, min(nz, l0 + levels)) for l0 in range(0, nz, levels)]
+        # the levels in one contiguous run per thread, as even as they go, each run in blocks of
+        # at most ``levels`` (as even as they go), each thread with its own work buffers (the
+        # levels are independent: the same results whatever the split)
         nt = threads if threads is not None else \
             threads_for(int(np.prod(lead)) * n_in * nz * npy * npx, threshold=self.THREAD_WORK)
         self.shares = []
-        for b0, b1 in split_range(len(blocks), nt):
-            self.shares.append((blocks[b0:b1], dict(
-                H=np.empty(lead + (n_out, self.levels, npy, npx)), T=np.empty(lead + (self.levels, npy, npx)),
-                bin=grid.level_buffers(lead + (n_in,), self.levels), bout=grid.level_buffers(lead + (n_out,), self.levels))))
+        for a, b in split_range(nz, nt):
+            blocks = [(a + c, a + d) for c, d in split_range(b - a, -(-(b - a) // levels))]
+            L = max(d - c for c, d in blocks)
+            self.shares.append((blocks, dict(
+                H=np.empty(lead + (n_out, L, npy, npx)), T=np.empty(lead + (L, npy, npx)),
+                bin=grid.level_buffers(lead + (n_in,), L), bout=grid.level_buffers(lead + (n_out,), L))))
 
     def _blocks(self, S5, blocks, buf, product):
         g = self.grid

@@ -19,7 +19,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-__all__ = ["threads_for", "limit_auto", "use", "run_parts", "split_range", "matmul_columns"]
+__all__ = ["threads_for", "limit_auto", "use", "run_parts", "split_range", "aligned_shares", "matmul_columns"]
 
 _SETTING = os.environ.get("FLOWENVS_THREADS", "auto")
 _AUTO_MAX = 2
@@ -113,6 +113,17 @@ OpenBLAS the products are then the same bit for bit whatever the share count;
 tests/test_threads.py)."""
 
 
+def aligned_shares(n: int, parts: int) -> list[list[tuple[int, int]]]:
+    """``[0, n)`` in ``parts`` shares of ranges for matrix products split along one axis: the
+    inner edges at multiples of :data:`COLUMN_ALIGN`, and the last ``n % COLUMN_ALIGN`` a range
+    of its own (on the last share) whatever ``parts``, one included (why: :data:`COLUMN_ALIGN`)."""
+    main = n - n % COLUMN_ALIGN
+    groups = [[r] for r in split_range(main, parts, COLUMN_ALIGN)] or [[]]  # ([] when main is 0)
+    if main < n:
+        groups[-1].append((main, n))
+    return groups
+
+
 def matmul_columns(A, X, out, parts: int):
     """``np.matmul(A, X, out=out)`` with the columns (last axis) of ``X`` and ``out`` in
     ``parts`` contiguous shares (edges at multiples of :data:`COLUMN_ALIGN`), one per thread.
@@ -123,10 +134,7 @@ def matmul_columns(A, X, out, parts: int):
     kernels do, for counts that are not a multiple of 8), so without that the share count
     could change them."""
     ncols = X.shape[-1]
-    main = ncols - ncols % COLUMN_ALIGN
-    groups = [[r] for r in split_range(main, parts, COLUMN_ALIGN)] or [[]]  # ([] when main is 0)
-    if main < ncols:
-        groups[-1].append((main, ncols))
+    groups = aligned_shares(ncols, parts)
     if groups == [[(0, ncols)]]:
         return np.matmul(A, X, out=out)
 

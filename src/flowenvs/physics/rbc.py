@@ -370,10 +370,12 @@ class RBCPlant(SpectralPlant):
     # ------------------------------------------------------------------ physics
     def _fields_3d(self, X, Y, buf=None):
         """The 9 spectral fields of the 3D products and ``D^2 w`` (:func:`spectral_fields_3d`;
-        its element-wise part compiled when :func:`flowenvs.core.kernels.enabled`)."""
+        its element-wise part compiled when :func:`flowenvs.core.kernels.enabled`, then on as
+        many threads as the level products of ``buf``)."""
         buf = field_buffers_3d(X.shape[0], self.n_modes, self.nz) if buf is None else buf
+        nt = len(buf["lp"].shares) if "lp" in buf else 1  # on the threads of the level products
         return spectral_fields_3d(X, Y, self._DT, self._D2T, self._ikx, self._iky, self._inv_k2, buf,
-                                  compiled=kernels.enabled())
+                                  compiled=kernels.enabled(), threads=nt)
 
     def _velocity(self, X, Y):
         """Spectral u, v, w, their vorticity and theta (flat modes)."""

@@ -72,22 +72,24 @@ def _terms_2d(DF0, F0, F1, F2, w, th, ikx, k2, out):
                     out[1, b, j, 1, z] = th[b, z, j]
 
 
-def _fields_3d(w, th, Y, Dw, D2w, Deta, ikx, iky, inv_k2, S):
+def _fields_3d(w, th, Y, Dw, D2w, Deta, ikx, iky, inv_k2, S, mean):
     """The first 8 of the 9 spectral fields of :func:`~flowenvs.physics.rbc_operators.spectral_fields_3d`
     into ``S (B, 9, modes, nz)`` (u, v, w, omega, i kx theta, i ky theta; the ninth, D theta, is
-    the caller's product), from ``w``, ``theta``, ``eta = Y`` and ``Dw``, ``D^2 w``, ``D eta``."""
+    the caller's product), from ``w``, ``theta``, ``eta = Y`` and ``Dw``, ``D^2 w``, ``D eta``
+    (``mean``: the first mode of these arrays is the mean mode; they may be a range of modes)."""
     B, m, n = Y.shape
     for b in range(B):
-        for z in range(n):  # the mean mode: U, V, 0, -dV/dz, dU/dz, 0
-            S[b, 0, 0, z] = w[b, 0, z]
-            S[b, 1, 0, z] = Y[b, 0, z]
-            S[b, 2, 0, z] = 0.0
-            S[b, 3, 0, z] = -Deta[b, 0, z]
-            S[b, 4, 0, z] = Dw[b, 0, z]
-            S[b, 5, 0, z] = 0.0
-            S[b, 6, 0, z] = ikx[0] * th[b, 0, z]
-            S[b, 7, 0, z] = iky[0] * th[b, 0, z]
-        for i in range(1, m):
+        if mean:
+            for z in range(n):  # the mean mode: U, V, 0, -dV/dz, dU/dz, 0
+                S[b, 0, 0, z] = w[b, 0, z]
+                S[b, 1, 0, z] = Y[b, 0, z]
+                S[b, 2, 0, z] = 0.0
+                S[b, 3, 0, z] = -Deta[b, 0, z]
+                S[b, 4, 0, z] = Dw[b, 0, z]
+                S[b, 5, 0, z] = 0.0
+                S[b, 6, 0, z] = ikx[0] * th[b, 0, z]
+                S[b, 7, 0, z] = iky[0] * th[b, 0, z]
+        for i in range(1 if mean else 0, m):
             kx = ikx[i]
             ky = iky[i]
             c = inv_k2[i]

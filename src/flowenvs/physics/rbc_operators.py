@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core import BlockSystem, ChebyshevGrid
+from ..core.threads import aligned_shares, run_parts
 from .plant_base import horizontal_velocity
 from . import rbc_kernels as rk
 
@@ -356,28 +357,41 @@ def field_buffers_3d(B: int, modes: int, nz: int) -> dict:
     """The arrays :func:`spectral_fields_3d` writes into: ``S (B, 9, modes, nz)`` and three
     ``(B, modes, nz)`` work arrays."""
     shape = (B, modes, nz)
-    return dict(S=np.empty((B, 9) + shape[1:], dtype=complex), c=np.empty(shape, dtype=complex),
-                Du=np.empty(shape, dtype=complex), Dv=np.empty(shape, dtype=complex))
+    return dict(S=np.empty((B, 9) + shape[1:], dtype=complex),
+                **{k: np.empty(shape, dtype=complex) for k in ("c", "Du", "Dv", "Dw", "D2w", "Deta")})
 
 
-def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False):
+def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, threads=1):
     """The 9 spectral fields of the 3D products, ``S (B, 9, modes, nz)`` (flat modes): u, v, w,
     omega, i kx theta, i ky theta, D theta (the mean mode: U, V, 0, -dV/dz, dU/dz, 0), and
     ``D^2 w``, for ``X = [w | theta ...]`` and ``Y = eta`` (``DT``, ``D2T``: the transposed
     Chebyshev derivatives; ``ikx``, ``iky``, ``inv_k2``: ``(modes, 1)``), into the arrays of
-    ``buf`` (:func:`field_buffers_3d`).  ``compiled``: the element-wise part in one compiled pass
-    (:func:`~flowenvs.physics.rbc_kernels.fields_3d`; the same values to round-off)."""
+    ``buf`` (:func:`field_buffers_3d`).  ``compiled``: the element-wise part compiled
+    (:func:`~flowenvs.physics.rbc_kernels.fields_3d`; the same values to round-off), the modes in
+    ranges (:func:`~flowenvs.core.threads.aligned_shares`) on ``threads`` threads (the same
+    values whatever the count)."""
     n = Y.shape[-1]
     S, c, Du, Dv = buf["S"], buf["c"], buf["Du"], buf["Dv"]
     u, v, wt, ox, oy, oz, tx, ty, tz = (S[:, i] for i in range(9))
     w, th = X[:, :, :n], X[:, :, n:2 * n]
+    if compiled:
+        Dw, D2w, Deta = buf["Dw"], buf["D2w"], buf["Deta"]
+
+        def ranges(share):
+            for a, b in share:
+                r = slice(a, b)
+                np.matmul(w[:, r], DT, out=Dw[:, r])
+                np.matmul(w[:, r], D2T, out=D2w[:, r])
+                np.matmul(Y[:, r], DT, out=Deta[:, r])
+                np.matmul(th[:, r], DT, out=tz[:, r])
+                rk.fields_3d(w[:, r], th[:, r], Y[:, r], Dw[:, r], D2w[:, r], Deta[:, r], ikx[r, 0], iky[r, 0],
+                             inv_k2[r, 0], S[:, :, r], a == 0)
+
+        run_parts(ranges, [(g,) for g in aligned_shares(Y.shape[1], threads)])
+        return S, D2w
     Dw = w @ DT
     D2w = w @ D2T
     Deta = Y @ DT
-    if compiled:
-        np.matmul(th, DT, out=tz)
-        rk.fields_3d(w, th, Y, Dw, D2w, Deta, ikx[:, 0], iky[:, 0], inv_k2[:, 0], S)
-        return S, D2w
     np.copyto(wt, w)
     wt[:, 0] = 0.0
     horizontal_velocity(ikx, iky, inv_k2, Dw, Y, out=(u, v), work=c)
