@@ -43,7 +43,7 @@ import numpy as np
 
 from ..core import BlockStepper, ChebyshevGrid
 from ..core import kernels
-from ..core.threads import run_parts, split_range, threads_for
+from ..core.threads import aligned_shares, run_parts, split_range, threads_for
 from .plant_base import SpectralPlant
 from . import rbc_kernels as rk
 from .rbc_params import RBCParams
@@ -633,13 +633,20 @@ class RBCPlant(SpectralPlant):
         if kernels.enabled():  # the same stages compiled (rbc_kernels)
             ikx, iky, k2 = self._ikx[:, 0], self._iky[:, 0], self._k2[:, 0]
             Hh = buf["lp"](S, rk.rotational_products)
-            G = buf.get("G")
-            if G is None:
-                G = buf["G"] = np.empty((B, self.n_modes, n), dtype=complex)
-            rk.flux_3d(Hh, ikx, iky, G)
+            if "G" not in buf:
+                buf["G"], buf["DG"] = (np.empty((B, self.n_modes, n), dtype=complex) for _ in range(2))
+            G, DG, DT = buf["G"], buf["DG"], self._DT
             N = np.empty((B, self.n_modes, 2 * n), dtype=complex)
             Ne = np.empty((B, self.n_modes, n), dtype=complex)
-            rk.terms_3d(Hh, G @ self._DT, ikx, iky, k2, N, Ne)
+
+            def ranges(share):  # the modes on the threads of the level products
+                for a, b in share:
+                    r = slice(a, b)
+                    rk.flux_3d(Hh[:, :, r], ikx[r], iky[r], G[:, r])
+                    np.matmul(G[:, r], DT, out=DG[:, r])
+                    rk.terms_3d(Hh[:, :, r], DG[:, r], ikx[r], iky[r], k2[r], N[:, r], Ne[:, r], a == 0)
+
+            run_parts(ranges, [(g,) for g in aligned_shares(self.n_modes, len(buf["lp"].shares))])
             return [N, Ne], D2w
         ikx, iky = self._ikx, self._iky
         Hh = buf["lp"](S, rotational_products)

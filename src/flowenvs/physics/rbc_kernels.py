@@ -141,15 +141,16 @@ def _flux_3d(Hh, ikx, iky, G):
                 G[b, i, z] = ikx[i] * Hh[b, 0, i, z] + iky[i] * Hh[b, 1, i, z]
 
 
-def _terms_3d(Hh, DG, ikx, iky, k2, N, Ne):
+def _terms_3d(Hh, DG, ikx, iky, k2, N, Ne, mean):
     """``N = [h_w | h_theta]`` and ``h_eta`` of the 3D term: ``h_w = -D G - k^2 H_z``, ``h_theta
     = H_theta``, ``h_eta = i kx H_y - i ky H_x``; in the mean mode ``H_x`` and ``H_y`` (the mean
-    flow's forcing)."""
+    flow's forcing; ``mean``: the first mode of these arrays is the mean mode; they may be a
+    range of modes)."""
     B, _, m, n = Hh.shape
     for b in range(B):
         for i in range(m):
             for z in range(n):
-                if i == 0:
+                if mean and i == 0:
                     N[b, 0, z] = Hh[b, 0, 0, z]
                     Ne[b, 0, z] = Hh[b, 1, 0, z]
                 else:
