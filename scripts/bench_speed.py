@@ -352,7 +352,6 @@ def kernels_main(argv=None):
     stepped under its setting); prints the medians and the median of the paired ratios
     (compiled / numpy)."""
     from flowenvs.core import kernels
-    from flowenvs.physics.rbc import RBCParams
 
     if not kernels.available():
         raise SystemExit("--kernels needs numba (pip install 'flowenvs[fast]')")
@@ -363,23 +362,32 @@ def kernels_main(argv=None):
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
     ap.add_argument("--clock", choices=("wall", "process"), default="process")
     args = ap.parse_args(argv)
+    print("| grid | N | compiled µs / plant-step | numpy µs / plant-step | compiled / numpy (paired median) |")
+    print("|---|---|---|---|---|")
+    _paired_settings(args, kernels.use, ("numba", "numpy"))
+
+
+def _paired_settings(args, use, settings):
+    """For each grid (the default three, with ``args.presets`` the presets' too) and batch of
+    ``args.batches``: two plants, each made and stepped within ``use(setting)`` of its setting,
+    stepping in turn (:func:`_paired_row`)."""
+    from flowenvs.physics.rbc import RBCParams
+
     clock = time.process_time if args.clock == "process" else time.perf_counter
     grids = [("2D", dict(nx=64, nz=33)), ("2D", dict(nx=128, nz=65)), ("3D", dict(nx=32, ny=32, alpha_y=1.0, nz=33))]
     if args.presets:
         grids = _preset_grids(grids)
-    print("| grid | N | compiled µs / plant-step | numpy µs / plant-step | compiled / numpy (paired median) |")
-    print("|---|---|---|---|---|")
     for dim, cfg in grids:
         p = RBCParams(**cfg)
         for B in args.batches:
             if B * p.nx * p.nz * (p.ny or 1) > 64 * 64 * 33 * 8:  # the large grids: small batches only
                 continue
             runs = []
-            for mode in ("numba", "numpy"):
-                with kernels.use(mode):
+            for setting in settings:
+                with use(setting):
                     pl = rbc_plant(p, B)
                     pl.step(nsteps=2)
-                runs.append((pl, lambda mode=mode: kernels.use(mode)))
+                runs.append((pl, lambda setting=setting: use(setting)))
             _paired_row(p, dim, B, runs, args.rounds, clock)
 
 
@@ -412,7 +420,6 @@ def threads_main(argv=None):
     batch stepping in turn in one process, wall clock; prints the medians and the median of the
     paired ratios (auto / one thread)."""
     from flowenvs.core import threads
-    from flowenvs.physics.rbc import RBCParams
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--threads", action="store_true")
@@ -421,26 +428,11 @@ def threads_main(argv=None):
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
     ap.add_argument("--clock", choices=("wall", "process"), default="wall")
     args = ap.parse_args(argv)
-    clock = time.process_time if args.clock == "process" else time.perf_counter
-    grids = [("2D", dict(nx=64, nz=33)), ("2D", dict(nx=128, nz=65)), ("3D", dict(nx=32, ny=32, alpha_y=1.0, nz=33))]
-    if args.presets:
-        grids = _preset_grids(grids)
     print(f"{args.clock} clock, {len(os.sched_getaffinity(0))} cores for this process; core probe "
           f"(independent work on two threads / one, about 0.5 with two free cores): {core_probe():.2f}")
     print("| grid | N | auto µs / plant-step | one thread µs / plant-step | auto / one (paired median) |")
     print("|---|---|---|---|---|")
-    for dim, cfg in grids:
-        p = RBCParams(**cfg)
-        for B in args.batches:
-            if B * p.nx * p.nz * (p.ny or 1) > 64 * 64 * 33 * 8:  # the large grids: small batches only
-                continue
-            runs = []
-            for setting in ("auto", "1"):
-                with threads.use(setting):
-                    pl = rbc_plant(p, B)
-                    pl.step(nsteps=2)
-                runs.append((pl, lambda setting=setting: threads.use(setting)))
-            _paired_row(p, dim, B, runs, args.rounds, clock)
+    _paired_settings(args, threads.use, ("auto", "1"))
     print(f"core probe at the end: {core_probe():.2f}")
 
 
