@@ -355,16 +355,21 @@ def kernels_main(argv=None):
 
     if not kernels.available():
         raise SystemExit("--kernels needs numba (pip install 'flowenvs[fast]')")
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--kernels", action="store_true")
-    ap.add_argument("--presets", action="store_true", help="add the convection presets' grids")
-    ap.add_argument("--rounds", type=int, default=9)
-    ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
-    ap.add_argument("--clock", choices=("wall", "process"), default="process")
-    args = ap.parse_args(argv)
+    args = _paired_args("--kernels", "process", argv)
     print("| grid | N | compiled µs / plant-step | numpy µs / plant-step | compiled / numpy (paired median) |")
     print("|---|---|---|---|---|")
     _paired_settings(args, kernels.use, ("numba", "numpy"))
+
+
+def _paired_args(flag, clock, argv):
+    """The options of the paired modes (``--kernels``, ``--threads``)."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument(flag, action="store_true")
+    ap.add_argument("--presets", action="store_true", help="add the convection presets' grids")
+    ap.add_argument("--rounds", type=int, default=9)
+    ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
+    ap.add_argument("--clock", choices=("wall", "process"), default=clock)
+    return ap.parse_args(argv)
 
 
 def _paired_settings(args, use, settings):
@@ -421,13 +426,7 @@ def threads_main(argv=None):
     paired ratios (auto / one thread)."""
     from flowenvs.core import threads
 
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--threads", action="store_true")
-    ap.add_argument("--presets", action="store_true", help="add the convection presets' grids")
-    ap.add_argument("--rounds", type=int, default=9)
-    ap.add_argument("--batches", type=int, nargs="+", default=[1, 8, 64])
-    ap.add_argument("--clock", choices=("wall", "process"), default="wall")
-    args = ap.parse_args(argv)
+    args = _paired_args("--threads", "wall", argv)
     print(f"{args.clock} clock, {len(os.sched_getaffinity(0))} cores for this process; core probe "
           f"(independent work on two threads / one, about 0.5 with two free cores): {core_probe():.2f}")
     print("| grid | N | auto µs / plant-step | one thread µs / plant-step | auto / one (paired median) |")
