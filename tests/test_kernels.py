@@ -110,6 +110,8 @@ def _plants(cfg, B, dense=False):
      False, "tuple"),  # dynamic walls: dense; no mass product from the term (q = 1)
     (dict(nx=8, ny=8, nz=13, alpha_y=1.0), 2, False, "SymmetricSolver"),  # 3D: +-ky share blocks
     (dict(nx=8, ny=8, nz=13, alpha_y=1.0), 1, True, "tuple"),  # 3D, dense: the compiled 3D term alone
+    (dict(nx=8, ny=8, nz=13, alpha_y=1.0, wall_lower=(0.1, 1.0, 1.0)), 2,
+     False, "tuple"),  # 3D, a dynamic wall: the mass product over the wall's nodes too
 ])
 def test_plant_steps_agree_with_numpy(cfg, B, dense, solver):
     """40 steps (with the start-up step) of a perturbed plant (Ra 1e4) give the numpy path's

@@ -403,6 +403,9 @@ class RBCPlant(SpectralPlant):
         strides), when the caller has it (the nonlinear terms compute it); computed otherwise."""
         n = self.nz
         out = np.empty_like(x)
+        if d2w is not None and kernels.enabled():  # the same operations in one compiled pass
+            rk.mass_wt(x, d2w, self._k2[:, 0], n, out)
+            return out
         out[:, :, n:] = x[:, :, n:]
         out[:, 0, :n] = x[:, 0, :n]
         w = x[:, 1:, :n]

@@ -12,7 +12,7 @@ from __future__ import annotations
 from ..core.kernels import jit
 
 __all__ = ["fields_2d", "products_2d", "terms_2d", "fields_3d", "products_3d", "flux_3d", "terms_3d",
-           "rotational_products"]
+           "mass_wt", "rotational_products"]
 
 
 def _fields_2d(w, th, Dw, D2w, Dth, ikx, cu, k2, S, mass):
@@ -159,6 +159,21 @@ def _terms_3d(Hh, DG, ikx, iky, k2, N, Ne, mean):
                 N[b, i, n + z] = Hh[b, 3, i, z]
 
 
+def _mass_wt(x, d2w1, k2, n, out):
+    """``M x`` of the (w, theta) system (:meth:`~flowenvs.physics.rbc.RBCPlant._mass_wt`) into
+    ``out``: ``D^2 w - k^2 w`` in the first ``n`` columns of the modes ``1:`` (``d2w1``: their
+    ``D^2 w``), ``x`` itself elsewhere (the mean mode, theta, a dynamic wall's nodes)."""
+    B, m, c = x.shape
+    for b in range(B):
+        for z in range(c):
+            out[b, 0, z] = x[b, 0, z]
+        for i in range(1, m):
+            for z in range(n):
+                out[b, i, z] = d2w1[b, i - 1, z] - k2[i] * x[b, i, z]
+            for z in range(n, c):
+                out[b, i, z] = x[b, i, z]
+
+
 def rotational_products(P, H, T):
     """:func:`~flowenvs.physics.rbc_operators.rotational_products` compiled (the product a
     :class:`~flowenvs.core.fourier.LevelProducts` call takes; ``T`` is not needed)."""
@@ -172,3 +187,4 @@ fields_3d = jit(_fields_3d)
 products_3d = jit(_products_3d)
 flux_3d = jit(_flux_3d)
 terms_3d = jit(_terms_3d)
+mass_wt = jit(_mass_wt)
