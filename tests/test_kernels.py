@@ -57,7 +57,7 @@ def test_grouped_blocks_kernel_matches_numpy():
 
 
 @numba_only
-def test_combine_is_the_multistep_sum():
+def test_combine_is_the_multistep_sum(monkeypatch):
     rng = np.random.default_rng(2)
     shape = (2, 5, 8)
     terms = [rng.standard_normal(shape) + 1j * rng.standard_normal(shape) for _ in range(4)]
@@ -77,6 +77,12 @@ def test_combine_is_the_multistep_sum():
     assert np.abs(kernels.combine(coefs, terms, np.nonzero(con)) - ref_nog).max() <= 1e-14 * np.abs(ref).max()
     # not its form: the caller's numpy path runs
     assert kernels.combine(coefs, [t[:, ::-1] for t in terms], np.nonzero(con)) is None
+    # its modes on threads (ranges 0:2, 2:4, 4:5; the constraint rows fall in each): the same bits
+    from flowenvs.core import threads
+
+    monkeypatch.setattr(kernels, "COMBINE_THREAD_WORK", 0)
+    with threads.use(3):
+        assert np.array_equal(kernels.combine(coefs, terms, np.nonzero(con), g), got)
 
 
 def _plants(cfg, B, dense=False):

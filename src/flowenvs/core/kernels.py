@@ -19,7 +19,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from .threads import run_parts, split_range
+from .threads import run_parts, split_range, threads_for
 
 __all__ = ["enabled", "use", "available", "jit", "real_blocks", "combine", "parity_blocks"]
 
@@ -125,19 +125,20 @@ def _in_ranges(fn, n: int, threads: int) -> None:
         run_parts(fn, split_range(n, threads))
 
 
-def _combine(coefs, terms, con_m, con_r, g, has_g, out):
+def _combine(coefs, terms, con_m, con_r, g, has_g, out, i0, i1):
     B, m, n = out.shape
     for b in range(B):
-        for i in range(m):
+        for i in range(i0, i1):
             for r in range(n):
                 acc = coefs[0] * terms[0][b, i, r]
                 for t in range(1, len(terms)):
                     acc += coefs[t] * terms[t][b, i, r]
                 out[b, i, r] = acc
         for q in range(con_m.shape[0]):
-            out[b, con_m[q], con_r[q]] = 0.0
+            if i0 <= con_m[q] < i1:
+                out[b, con_m[q], con_r[q]] = 0.0
         if has_g:
-            for i in range(m):
+            for i in range(i0, i1):
                 for r in range(n):
                     out[b, i, r] += g[b, i, r]
 
@@ -158,9 +159,19 @@ def combine(coefs, terms, con_idx, g=None) -> np.ndarray | None:
         if t.dtype != np.complex128 or t.shape != shape or not t.flags.c_contiguous:
             return None
     out = np.empty(shape, dtype=complex)
-    _combine_jit(np.asarray(coefs, dtype=float), tuple(terms), con_idx[0], con_idx[1], _NO_G if g is None else g,
-                 g is not None, out)
+    args = (np.asarray(coefs, dtype=float), tuple(terms), con_idx[0], con_idx[1], _NO_G if g is None else g,
+            g is not None, out)
+    nt = threads_for(out.size * len(terms), threshold=COMBINE_THREAD_WORK)
+    _in_ranges(lambda i0, i1: _combine_jit(*args, i0, i1), shape[1], nt)
     return out
+
+
+COMBINE_THREAD_WORK = 1_000_000
+"""Values read by a :func:`combine` (terms x their size) from which its modes run on threads
+(each mode's sums the same whatever the split).  On this 2-core machine (2026-12-24, four
+terms, two threads against one): 8 x 544 x 66 (3D 32 x 32 x 33, N = 8; 1.1 million values)
+261-268 against 510-536 us; 64 x 32 x 66 (540 000) 196-206 against 176-181 and 1 x 544 x 66
+67-141 against 49-62: losses."""
 
 
 def _parity_blocks(Ge, Go, rep, sign, seg, x, out, i0, i1):
