@@ -560,9 +560,11 @@ class RBCPlant(SpectralPlant):
     """Padded physical input values of a 2D batch (all members) from which its member chunks run
     on threads, each thread its own chunks and buffers, levels unsplit.  Wall clock on this
     2-core machine (2026-12-24, `bench_speed.py --threads`, paired medians two threads / one):
-    64 x 33 N = 64 0.63 (95 against 152 us per plant-step), N = 16 0.63-0.78, N = 10-12 0.98-1.13
-    (a loss: chunks of 5-6 members leave the Python between the compiled calls contending for
-    the lock); 128 x 65 N = 8 0.63, 192 x 33 N = 8 0.60, 256 x 49 N = 8 0.66."""
+    64 x 33 N = 64 0.63 (93-95 against 151-152 us per plant-step), N = 16 0.63-0.78; 128 x 65
+    N = 8 0.59-0.84, 192 x 33 N = 8 0.60-0.72, 256 x 49 N = 8 0.58-0.66.  Below it the gain is
+    small and not always there (64 x 33 N = 8 in chunks of 4: 0.77-0.90 in a quiet half hour,
+    1.04-1.25 earlier; N = 10-12 0.78-1.13; the shipped 8-member PPO recipe's training time
+    unchanged, 16.3-17.9 against 17.5-17.8 s)."""
 
     _CHUNK_3D = 2
     THREAD_WORK_3D = 200_000
