@@ -1,6 +1,6 @@
-"""Compiled forms of the 2D convection term's element-wise stages (numba, when
-:func:`flowenvs.core.kernels.enabled`; :meth:`RBCPlant._explicit_2d_chunk` keeps the numpy
-form, which gives the same numbers to round-off).
+"""Compiled forms of the convection terms' element-wise stages, 2D and 3D, and of the mass
+product (numba, when :func:`flowenvs.core.kernels.enabled`; the plant keeps the numpy forms,
+which give the same numbers to round-off).
 
 The 2D arrays are in the plant's ``zfirst`` layout ``(B, nz, modes)``, the 3D ones mode-major
 ``(B, modes, nz)`` (flat modes); mode 0 is the mean mode (``U``, ``Theta``; in 3D also ``V``).  Each kernel replaces a run of numpy calls on small arrays whose
