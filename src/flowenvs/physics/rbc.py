@@ -91,11 +91,12 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def _chunk(B: int, most: int, threads: int) -> int:
-    """Members per chunk of a batch of ``B`` stepped in chunks of at most ``most`` on
-    ``threads`` threads: the same number of chunks on every thread, as even as they go."""
+def _chunks(B: int, most: int, threads: int) -> list[tuple[int, int]]:
+    """The member ranges of a batch of ``B`` stepped in chunks of at most ``most`` members on
+    ``threads`` threads: the same number of chunks for every thread, their sizes as even as
+    they go."""
     per_thread = -(-B // (threads * most))
-    return -(-B // (threads * per_thread))
+    return split_range(B, threads * per_thread)
 
 
 class RBCPlant(SpectralPlant):
@@ -466,19 +467,18 @@ class RBCPlant(SpectralPlant):
         (z-first) of ``X``, in member chunks."""
         B = X.shape[0]
         nt = 1 if B == 1 else threads_for(B * 5 * self.nz * self.fourier.npad[-1], threshold=self.THREAD_WORK_2D_BATCH)
-        c = _chunk(B, self._CHUNK, nt)
-        if B <= c:
+        ranges = _chunks(B, self._CHUNK, nt)
+        if len(ranges) == 1:
             return self._explicit_2d_chunk(X)
         out = np.empty((1 if self._dynamic else 2,) + X.shape, dtype=complex)
         D2w = np.empty((B, self.nz, self.n_modes), dtype=complex)
-        starts = list(range(0, B, c))
-        shares = split_range(len(starts), nt)
+        shares = split_range(len(ranges), nt)
 
-        def chunks(i0, i1, slot):  # one thread's chunks, with its own buffers
-            for i in starts[i0:i1]:
-                D2w[i : i + c] = self._explicit_2d_chunk(X[i : i + c], out[:, i : i + c], slot)[2]
+        def chunks(c0, c1, slot):  # one thread's chunks, with its own buffers
+            for a, b in ranges[c0:c1]:
+                D2w[a:b] = self._explicit_2d_chunk(X[a:b], out[:, a:b], slot)[2]
 
-        run_parts(chunks, [(i0, i1, None if len(shares) == 1 else s) for s, (i0, i1) in enumerate(shares)])
+        run_parts(chunks, [(c0, c1, None if len(shares) == 1 else s) for s, (c0, c1) in enumerate(shares)])
         return out[0], (None if self._dynamic else out[1]), D2w
 
     def _explicit_2d_chunk(self, X, out=None, slot=None):
@@ -606,20 +606,19 @@ class RBCPlant(SpectralPlant):
         # threads, each thread its own groups (the same values whatever the split)
         B = X.shape[0]
         nt = 1 if B == 1 else threads_for(B * 9 * self.nz * int(np.prod(self.fourier.npad)), self.THREAD_WORK_3D)
-        c = _chunk(B, self._CHUNK_3D, nt)
-        if B <= c:
+        ranges = _chunks(B, self._CHUNK_3D, nt)
+        if len(ranges) == 1:
             N, d2w = self._explicit_3d(X, Y)
             return N, d2w, None
         N = [np.empty_like(X), np.empty_like(Y)]
         d2w = np.empty_like(Y)
-        starts = list(range(0, B, c))
-        shares = split_range(len(starts), nt)
+        shares = split_range(len(ranges), nt)
 
-        def chunks(i0, i1, slot):
-            for i in starts[i0:i1]:
-                (N[0][i : i + c], N[1][i : i + c]), d2w[i : i + c] = self._explicit_3d(X[i : i + c], Y[i : i + c], slot)
+        def chunks(c0, c1, slot):
+            for a, b in ranges[c0:c1]:
+                (N[0][a:b], N[1][a:b]), d2w[a:b] = self._explicit_3d(X[a:b], Y[a:b], slot)
 
-        run_parts(chunks, [(i0, i1, None if len(shares) == 1 else s) for s, (i0, i1) in enumerate(shares)])
+        run_parts(chunks, [(c0, c1, None if len(shares) == 1 else s) for s, (c0, c1) in enumerate(shares)])
         return N, d2w, None
 
     def _explicit_3d(self, X, Y, slot=None):
