@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import time
+
 import numpy as np
 import pytest
 
@@ -28,6 +31,28 @@ def test_run_parts_runs_every_part_and_reraises():
 
     with pytest.raises(KeyError, match="part 1"):
         threads.run_parts(fail, [(0,), (1,)])
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="fork only")
+def test_a_forked_child_makes_its_own_pool():
+    """A child forked after the parent used the pool (gymnasium's async vector env forks) splits
+    work on threads of its own instead of waiting for the parent's, which it does not have."""
+    threads.run_parts(lambda i: None, [(0,), (1,)])  # the parent's pool exists
+    pid = os.fork()
+    if pid == 0:  # the child: exit 0 once a split has run (the test's wait bounds a hang)
+        seen = []
+        threads.run_parts(lambda i: seen.append(i), [(0,), (1,)])
+        os._exit(0 if sorted(seen) == [0, 1] else 1)
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            assert os.waitstatus_to_exitcode(status) == 0
+            return
+        time.sleep(0.05)
+    os.kill(pid, 9)
+    os.waitpid(pid, 0)
+    pytest.fail("the forked child hung on the parent's thread pool")
 
 
 def test_bad_setting_is_refused(monkeypatch):

@@ -27,6 +27,17 @@ _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
 
 
+def _forget_pool() -> None:
+    """In a forked child: the parent's pool threads do not exist there (a fresh pool is made
+    on the next split; without this a child would wait for them forever)."""
+    global _pool, _pool_size
+    _pool, _pool_size = None, 0
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool)
+
+
 def _cores() -> int:
     try:
         return len(os.sched_getaffinity(0))
