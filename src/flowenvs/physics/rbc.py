@@ -467,9 +467,9 @@ class RBCPlant(SpectralPlant):
         (z-first) of ``X``, in member chunks."""
         B = X.shape[0]
         nt = 1 if B == 1 else threads_for(B * 5 * self.nz * self.fourier.npad[-1], threshold=self.THREAD_WORK_2D_BATCH)
-        ranges = _chunks(B, self._CHUNK, nt)
-        if len(ranges) == 1:
+        if nt == 1 and B <= self._CHUNK:  # one chunk (every single plant): no split to make
             return self._explicit_2d_chunk(X)
+        ranges = _chunks(B, self._CHUNK, nt)
         out = np.empty((1 if self._dynamic else 2,) + X.shape, dtype=complex)
         D2w = np.empty((B, self.nz, self.n_modes), dtype=complex)
         shares = split_range(len(ranges), nt)
@@ -606,10 +606,10 @@ class RBCPlant(SpectralPlant):
         # threads, each thread its own groups (the same values whatever the split)
         B = X.shape[0]
         nt = 1 if B == 1 else threads_for(B * 9 * self.nz * int(np.prod(self.fourier.npad)), self.THREAD_WORK_3D)
-        ranges = _chunks(B, self._CHUNK_3D, nt)
-        if len(ranges) == 1:
+        if nt == 1 and B <= self._CHUNK_3D:
             N, d2w = self._explicit_3d(X, Y)
             return N, d2w, None
+        ranges = _chunks(B, self._CHUNK_3D, nt)
         N = [np.empty_like(X), np.empty_like(Y)]
         d2w = np.empty_like(Y)
         shares = split_range(len(ranges), nt)
