@@ -229,7 +229,10 @@ _parity_blocks_jit = jit(_parity_blocks)
 
 
 def _parity_blocks_complex(Ge, Go, rep, sign, seg, x, out, i0, i1):
-    """:func:`_parity_blocks` for complex blocks (the channel's operators carry ``i kx U``)."""
+    """:func:`_parity_blocks` for complex blocks (the channel's operators carry ``i kx U``).
+    The same mirrored-node sums and recombination in complex numbers; kept apart from the real
+    kernel, whose real and imaginary rows make it 1.2-1.5 times faster on the convection's real
+    blocks (64 x 33: 27 against 34 us at batch 1; the same numbers to 3e-16)."""
     B, m, n = x.shape
     ns = n // seg
     h = ns // 2
