@@ -55,6 +55,34 @@ def test_a_forked_child_makes_its_own_pool():
     pytest.fail("the forked child hung on the parent's thread pool")
 
 
+def _child_counts(queue):
+    """In a multiprocessing child: the thread counts ``auto`` gives a large step, by default
+    and after ``limit_auto(2)`` (whatever FLOWENVS_THREADS the test run has)."""
+    threads._SETTING = "auto"
+    counts = [threads.threads_for(10**9)]
+    threads.limit_auto(2)
+    counts.append(threads.threads_for(10**9))
+    queue.put(counts)
+
+
+@pytest.mark.skipif(threads._cores() < 2, reason="one core: auto gives one thread anyway")
+def test_auto_takes_one_thread_in_a_multiprocessing_child(monkeypatch):
+    """The workers of a vector env share the cores already: under ``auto`` a child started by
+    multiprocessing steps on one thread, unless ``limit_auto`` lets it take more."""
+    import multiprocessing
+
+    monkeypatch.setattr(threads, "_SETTING", "auto")
+    monkeypatch.setattr(threads, "_AUTO_MAX", None)
+    assert threads.threads_for(10**9) == 2  # this process (no multiprocessing parent)
+    ctx = multiprocessing.get_context("spawn")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_child_counts, args=(queue,))
+    child.start()
+    counts = queue.get(timeout=120)
+    child.join(timeout=60)
+    assert counts == [1, 2]
+
+
 def test_bad_setting_is_refused(monkeypatch):
     monkeypatch.setattr(threads, "_SETTING", "0")
     with pytest.raises(ValueError, match="FLOWENVS_THREADS"):

@@ -8,11 +8,14 @@ products are split at block edges of the BLAS kernels, :data:`COLUMN_ALIGN`).
 
 ``FLOWENVS_THREADS``: an integer, or ``auto`` (the default): up to 2 threads (the cores
 this process may use, at most 2) for steps large enough that the threads pay off, one
-otherwise.  Set it to 1 where processes already share the cores (several env workers).
+otherwise.  Under ``auto`` a process started by :mod:`multiprocessing` (the workers of SB3's
+``SubprocVecEnv``, of gymnasium's async vector env, of a pool) takes one thread: its siblings
+share the cores already (:func:`limit_auto` or an explicit count overrides this).
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
@@ -22,7 +25,7 @@ import numpy as np
 __all__ = ["threads_for", "limit_auto", "use", "run_parts", "split_range", "aligned_shares", "matmul_columns"]
 
 _SETTING = os.environ.get("FLOWENVS_THREADS", "auto")
-_AUTO_MAX = 2
+_AUTO_MAX: int | None = None  # None: 2, or 1 in a multiprocessing child (_auto_max)
 _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
 
@@ -46,10 +49,22 @@ def _cores() -> int:
 
 
 def limit_auto(n: int) -> None:
-    """At most ``n`` threads under ``auto`` (an explicit ``FLOWENVS_THREADS`` is kept): for
-    worker processes that each already take a core."""
+    """At most ``n`` threads under ``auto`` (an explicit ``FLOWENVS_THREADS`` is kept), in this
+    process whatever started it: 1 for worker processes that each already take a core, or 2 to
+    let a multiprocessing child (one thread by default) split its steps."""
     global _AUTO_MAX
     _AUTO_MAX = max(1, int(n))
+
+
+def _auto_max() -> int:
+    """The most threads ``auto`` gives: :func:`limit_auto`'s, else 1 in a process that
+    :mod:`multiprocessing` started (asked at each call: a spawned child learns its parent
+    only after it has imported this module), else 2.  Two workers of the 3D 32 x 32 x 33 env
+    on this 2-core machine (gymnasium's async vector env, 2026-12-24): 45-49 env steps/s with
+    one thread each against 41-44 with two."""
+    if _AUTO_MAX is not None:
+        return _AUTO_MAX
+    return 1 if multiprocessing.parent_process() is not None else 2
 
 
 @contextmanager
@@ -78,7 +93,7 @@ def threads_for(work: int, threshold: int = 100_000) -> int:
         return n
     if work < threshold:
         return 1
-    return max(1, min(_AUTO_MAX, _cores()))
+    return max(1, min(_auto_max(), _cores()))
 
 
 def split_range(n: int, parts: int, align: int = 1) -> list[tuple[int, int]]:

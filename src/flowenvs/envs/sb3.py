@@ -263,10 +263,7 @@ class SharedPolicyVecEnv(VecEnv):
 
 
 def _worker(remote, parent_remote, fn_wrapper) -> None:
-    parent_remote.close()
-    from ..core.threads import limit_auto
-
-    limit_auto(1)  # the workers share the cores already: no step threads on top
+    parent_remote.close()  # (a multiprocessing child: its steps keep to one thread, core.threads)
     venv = fn_wrapper.var()
     try:
         while True:
