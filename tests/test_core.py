@@ -370,6 +370,19 @@ def test_fourier_level_products_match_whole_transforms(dealias):
         lp = g.level_products((B,), 3, 2, nz, levels)
         for _ in range(2):  # the kept buffers are refilled
             assert np.array_equal(lp(S, product), ref)
+        # in place: the caller writes the levels-first spectra through the mode maps and reads
+        # the products back through them (the Nyquist row: in without padding, never out)
+        rin, rout, kx = lp.mode_rows_in, lp.mode_rows_out, lp.mode_kx
+        nyq = np.arange(m) // 6 == 4
+        assert np.all(rout[nyq] == -1) and np.all(rout[~nyq] >= 0)
+        assert np.all(rin[nyq] == (4 if dealias == 1.0 else -1)) and np.all(rin[~nyq] >= 0)
+        lp.spec[...] = 0.0
+        keep = rin >= 0
+        lp.spec[:, :, :, rin[keep], kx[keep]] = np.moveaxis(S[:, :, keep], -1, 2)
+        H = lp.in_place(product)
+        got = np.zeros_like(ref)
+        got[:, :, rout >= 0] = np.moveaxis(H[:, :, :, rout[rout >= 0], kx[rout >= 0]], 2, -1)
+        assert np.array_equal(got, ref)
     with pytest.raises(ValueError, match="two periodic directions"):
         FourierGrid((8,), (1.0,)).level_products((1,), 1, 1, 3)
 

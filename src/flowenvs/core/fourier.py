@@ -337,6 +337,17 @@ class FourierGrid:
         return out
 
 
+def _level_array(lead: tuple, rows: int, cols: int) -> tuple[np.ndarray, np.ndarray]:
+    """A zeroed complex ``(*lead, rows, cols)`` array whose levels (the last axis of ``lead``)
+    lie one cache line (4 values) further apart than ``rows x cols``, and the flat array it views.
+    Levels ``rows x cols x 16`` bytes apart (a multiple of 4096 on the convection's grids) would all
+    fall into the same set of the level-1 cache, so that a loop across the levels of one mode
+    evicts what it just wrote."""
+    size = rows * cols
+    base = np.zeros(tuple(lead[:-1]) + (lead[-1], size + 4), dtype=complex)
+    return base[..., :size].reshape(tuple(lead) + (rows, cols)), base.reshape(-1)
+
+
 class LevelProducts:
     """Dealiased pointwise products of spectral fields on a 2-direction grid, computed a few
     wall-normal levels at a time between kept buffers (:meth:`FourierGrid.levels_to_physical`),
@@ -351,6 +362,11 @@ class LevelProducts:
     transforms are those of ``to_physical`` / ``to_spectral`` with ``zfirst=True`` (pocketfft
     gives the same values whatever the layout), so the results are the same bit for bit.
     ``threads``: the level blocks on that many threads (None: :data:`THREAD_WORK` decides).
+
+    :meth:`in_place` skips the two transposes: the caller writes the spectra levels first into
+    :attr:`spec` and reads the products from :attr:`hout` (flat mode ``i`` at padded row
+    ``mode_rows_in[i]`` / ``mode_rows_out[i]`` and column ``mode_kx[i]``; -1: not in the
+    padded spectrum, the Nyquist row).
     """
 
     BLOCK_BYTES = 3 << 18
@@ -377,10 +393,17 @@ class LevelProducts:
         # to_physical) and rows back (the Nyquist row stays zero, as to_spectral leaves it)
         self.rows_in = [(slice(0, ny), slice(0, ny))] if npy == ny else [(s_lo, d_lo), (s_hi, d_hi)]
         self.rows_out = [(s_lo, d_lo), (s_hi, d_hi)]
-        self.spec = np.zeros(lead + (n_in, nz, npy, nkx), dtype=complex)
-        self.hout = np.empty(lead + (n_out, nz, npy, nkx), dtype=complex)
+        self.spec, self.spec_flat = _level_array(lead + (n_in, nz), npy, nkx)
+        self.hout, _ = _level_array(lead + (n_out, nz), npy, nkx)
         self.out = np.zeros(lead + (n_out, ny, nkx, nz), dtype=complex)
         self.n_modes = ny * nkx
+        rows_in, rows_out = np.full(ny, -1, dtype=np.int64), np.full(ny, -1, dtype=np.int64)
+        for rows, pairs in ((rows_in, self.rows_in), (rows_out, self.rows_out)):
+            for src, dst in pairs:
+                rows[src] = np.arange(npy)[dst]
+        self.mode_rows_in = np.repeat(rows_in, nkx)
+        self.mode_rows_out = np.repeat(rows_out, nkx)
+        self.mode_kx = np.tile(np.arange(nkx, dtype=np.int64), ny)
         # the levels in one contiguous run per thread, as even as they go, each run in blocks of
         # at most ``levels`` (as even as they go), each thread with its own work buffers (the
         # levels are independent: the same results whatever the split)
@@ -396,18 +419,21 @@ class LevelProducts:
 
     def _blocks(self, S5, blocks, buf, product):
         g = self.grid
-        a = S5.ndim - 3
-        perm, back = tuple(range(a)) + (a + 2, a, a + 1), tuple(range(a)) + (a + 1, a + 2, a)
+        if S5 is not None:
+            a = S5.ndim - 3
+            perm, back = tuple(range(a)) + (a + 2, a, a + 1), tuple(range(a)) + (a + 1, a + 2, a)
         for l0, l1 in blocks:
             spec, hout = self.spec[..., l0:l1, :, :], self.hout[..., l0:l1, :, :]
-            for src, dst in self.rows_in:  # (..., rows, nkx, levels) -> (..., levels, rows, nkx)
-                spec[..., dst, :] = S5[..., src, :, l0:l1].transpose(perm)
+            if S5 is not None:
+                for src, dst in self.rows_in:  # (..., rows, nkx, levels) -> (..., levels, rows, nkx)
+                    spec[..., dst, :] = S5[..., src, :, l0:l1].transpose(perm)
             P = g.levels_to_physical(spec, buf["bin"])
             H = buf["H"][..., : l1 - l0, :, :]
             product(P, H, buf["T"][..., : l1 - l0, :, :])
             g.levels_to_spectral(H, buf["bout"], hout)
-            for src, dst in self.rows_out:  # (..., levels, rows, nkx) -> (..., rows, nkx, levels)
-                self.out[..., src, :, l0:l1] = hout[..., dst, :].transpose(back)
+            if S5 is not None:
+                for src, dst in self.rows_out:  # (..., levels, rows, nkx) -> (..., rows, nkx, levels)
+                    self.out[..., src, :, l0:l1] = hout[..., dst, :].transpose(back)
 
     def __call__(self, S: np.ndarray, product) -> np.ndarray:
         g, nz = self.grid, self.nz
@@ -416,3 +442,13 @@ class LevelProducts:
         # each block's levels transposed in and back on the thread that transforms them
         run_parts(self._blocks, [(S5, blocks, buf, product) for blocks, buf in self.shares])
         return self.out.reshape(self.out.shape[:-3] + (self.n_modes, nz))
+
+    def in_place(self, product) -> np.ndarray:
+        """``product`` on the spectra the caller wrote into :attr:`spec` ``(*lead, n_in, nz,
+        npad_y, nkx)`` (levels first; mode ``i`` at row ``mode_rows_in[i]``, column
+        ``mode_kx[i]``; the other rows are the padding and stay zero): their products'
+        spectra in :attr:`hout` ``(*lead, n_out, nz, npad_y, nkx)`` (returned; mode ``i`` at row
+        ``mode_rows_out[i]``, none where it is -1), the values of :meth:`__call__` without its
+        transposes in and out."""
+        run_parts(self._blocks, [(None, blocks, buf, product) for blocks, buf in self.shares])
+        return self.hout

@@ -376,7 +376,7 @@ class RBCPlant(SpectralPlant):
         buf = field_buffers_3d(X.shape[0], self.n_modes, self.nz) if buf is None else buf
         nt = len(buf["lp"].shares) if "lp" in buf else 1  # on the threads of the level products
         return spectral_fields_3d(X, Y, self._DT, self._D2T, self._ikx, self._iky, self._inv_k2, buf,
-                                  compiled=kernels.enabled(), threads=nt)
+                                  compiled=kernels.enabled(), threads=nt, levels=buf.get("lp"))
 
     def _velocity(self, X, Y):
         """Spectral u, v, w, their vorticity and theta (flat modes)."""
@@ -634,9 +634,11 @@ class RBCPlant(SpectralPlant):
             buf["lp"] = self.fourier.level_products((B,), 9, 4, n, self._LEVELS_3D,
                                                     threads=None if slot is None else 1)
         S, D2w = self._fields_3d(X, Y, buf)
-        if kernels.enabled():  # the same stages compiled (rbc_kernels)
+        if kernels.enabled():  # the same stages compiled (rbc_kernels), on the levels-first spectra
             ikx, iky, k2 = self._ikx[:, 0], self._iky[:, 0], self._k2[:, 0]
-            Hh = buf["lp"](S, rk.rotational_products)
+            lp = buf["lp"]
+            H = lp.in_place(rk.rotational_products)  # the fields went straight into lp.spec
+            rows, cols = lp.mode_rows_out, lp.mode_kx
             if "G" not in buf:
                 buf["G"], buf["DG"] = (np.empty((B, self.n_modes, n), dtype=complex) for _ in range(2))
             G, DG, DT = buf["G"], buf["DG"], self._DT
@@ -646,9 +648,9 @@ class RBCPlant(SpectralPlant):
             def ranges(share):  # the modes on the threads of the level products
                 for a, b in share:
                     r = slice(a, b)
-                    rk.flux_3d(Hh[:, :, r], ikx[r], iky[r], G[:, r])
+                    rk.flux_3d(H, rows[r], cols[r], ikx[r], iky[r], G[:, r])
                     np.matmul(G[:, r], DT, out=DG[:, r])
-                    rk.terms_3d(Hh[:, :, r], DG[:, r], ikx[r], iky[r], k2[r], N[:, r], Ne[:, r], a == 0)
+                    rk.terms_3d(H, rows[r], cols[r], DG[:, r], ikx[r], iky[r], k2[r], N[:, r], Ne[:, r], a == 0)
 
             run_parts(ranges, [(g,) for g in aligned_shares(self.n_modes, len(buf["lp"].shares))])
             return [N, Ne], D2w

@@ -72,44 +72,50 @@ def _terms_2d(DF0, F0, F1, F2, w, th, ikx, k2, out):
                     out[1, b, j, 1, z] = th[b, z, j]
 
 
-def _fields_3d(w, th, Y, Dw, D2w, Deta, ikx, iky, inv_k2, S, mean):
-    """The first 8 of the 9 spectral fields of :func:`~flowenvs.physics.rbc_operators.spectral_fields_3d`
-    into ``S (B, 9, modes, nz)`` (u, v, w, omega, i kx theta, i ky theta; the ninth, D theta, is
-    the caller's product), from ``w``, ``theta``, ``eta = Y`` and ``Dw``, ``D^2 w``, ``D eta``
-    (``mean``: the first mode of these arrays is the mean mode; they may be a range of modes)."""
+def _fields_3d(w, th, Y, Dw, D2w, Deta, Dth, ikx, iky, inv_k2, S, off, sb, sf, sz, mean):
+    """The 9 spectral fields of :func:`~flowenvs.physics.rbc_operators.spectral_fields_3d` (u, v,
+    w, omega, i kx theta, i ky theta, D theta) from ``w``, ``theta``, ``eta = Y`` and ``Dw``,
+    ``D^2 w``, ``D eta``, ``D theta`` (``mean``: the first mode of these arrays is the mean mode;
+    they may be a range of modes), into the flat array ``S``: field ``f`` of member ``b``, mode
+    ``i``, level ``z`` at ``S[b sb + f sf + off[i] + z sz]`` (``off[i] < 0``: the mode is not
+    written), so that one kernel fills the modes-first ``(B, 9, modes, nz)`` layout or the
+    levels-first padded spectra of a :class:`~flowenvs.core.fourier.LevelProducts`."""
     B, m, n = Y.shape
     for b in range(B):
-        if mean:
-            for z in range(n):  # the mean mode: U, V, 0, -dV/dz, dU/dz, 0
-                S[b, 0, 0, z] = w[b, 0, z]
-                S[b, 1, 0, z] = Y[b, 0, z]
-                S[b, 2, 0, z] = 0.0
-                S[b, 3, 0, z] = -Deta[b, 0, z]
-                S[b, 4, 0, z] = Dw[b, 0, z]
-                S[b, 5, 0, z] = 0.0
-                S[b, 6, 0, z] = ikx[0] * th[b, 0, z]
-                S[b, 7, 0, z] = iky[0] * th[b, 0, z]
-        for i in range(1 if mean else 0, m):
+        for i in range(m):
+            o = off[i]
+            if o < 0:
+                continue
             kx = ikx[i]
             ky = iky[i]
             c = inv_k2[i]
             for z in range(n):
+                q = b * sb + o + z * sz
+                t = th[b, i, z]
+                S[q + 6 * sf] = kx * t
+                S[q + 7 * sf] = ky * t
+                S[q + 8 * sf] = Dth[b, i, z]
+                if mean and i == 0:  # the mean mode: U, V, 0, -dV/dz, dU/dz, 0
+                    S[q] = w[b, 0, z]
+                    S[q + sf] = Y[b, 0, z]
+                    S[q + 2 * sf] = 0.0
+                    S[q + 3 * sf] = -Deta[b, 0, z]
+                    S[q + 4 * sf] = Dw[b, 0, z]
+                    S[q + 5 * sf] = 0.0
+                    continue
                 wv = w[b, i, z]
                 e = Y[b, i, z]
                 dw = Dw[b, i, z]
                 d2w = D2w[b, i, z]
                 de = Deta[b, i, z]
-                t = th[b, i, z]
                 du = c * (kx * d2w + ky * de)
                 dv = c * (ky * d2w - kx * de)
-                S[b, 0, i, z] = c * (kx * dw + ky * e)
-                S[b, 1, i, z] = c * (ky * dw - kx * e)
-                S[b, 2, i, z] = wv
-                S[b, 3, i, z] = ky * wv - dv
-                S[b, 4, i, z] = du - kx * wv
-                S[b, 5, i, z] = e
-                S[b, 6, i, z] = kx * t
-                S[b, 7, i, z] = ky * t
+                S[q] = c * (kx * dw + ky * e)
+                S[q + sf] = c * (ky * dw - kx * e)
+                S[q + 2 * sf] = wv
+                S[q + 3 * sf] = ky * wv - dv
+                S[q + 4 * sf] = du - kx * wv
+                S[q + 5 * sf] = e
 
 
 def _products_3d(P, H):
@@ -132,31 +138,48 @@ def _products_3d(P, H):
                     H[b, 3, l, y, x] = -(u * P[b, 6, l, y, x] + v * P[b, 7, l, y, x] + w * P[b, 8, l, y, x])
 
 
-def _flux_3d(Hh, ikx, iky, G):
-    """``G = i kx H_x + i ky H_y`` (``Hh (B, 4, modes, nz)``), whose ``D`` the caller forms."""
-    B, _, m, n = Hh.shape
+def _flux_3d(H, rows, kx, ikx, iky, G):
+    """``G = i kx H_x + i ky H_y`` (``G (B, modes, nz)``, whose ``D`` the caller forms) from the
+    levels-first spectra ``H (B, 4, nz, rows, cols)`` of a
+    :class:`~flowenvs.core.fourier.LevelProducts`: mode ``i`` at row ``rows[i]`` (-1: zero),
+    column ``kx[i]``."""
+    B, m, n = G.shape
     for b in range(B):
         for i in range(m):
+            r = rows[i]
+            k = kx[i]
             for z in range(n):
-                G[b, i, z] = ikx[i] * Hh[b, 0, i, z] + iky[i] * Hh[b, 1, i, z]
+                if r < 0:
+                    G[b, i, z] = 0.0
+                else:
+                    G[b, i, z] = ikx[i] * H[b, 0, z, r, k] + iky[i] * H[b, 1, z, r, k]
 
 
-def _terms_3d(Hh, DG, ikx, iky, k2, N, Ne, mean):
+def _terms_3d(H, rows, kx, DG, ikx, iky, k2, N, Ne, mean):
     """``N = [h_w | h_theta]`` and ``h_eta`` of the 3D term: ``h_w = -D G - k^2 H_z``, ``h_theta
     = H_theta``, ``h_eta = i kx H_y - i ky H_x``; in the mean mode ``H_x`` and ``H_y`` (the mean
     flow's forcing; ``mean``: the first mode of these arrays is the mean mode; they may be a
-    range of modes)."""
-    B, _, m, n = Hh.shape
+    range of modes).  ``H``, ``rows``, ``kx``: as for :func:`_flux_3d`."""
+    B, m, n = DG.shape
     for b in range(B):
         for i in range(m):
+            r = rows[i]
+            k = kx[i]
             for z in range(n):
-                if mean and i == 0:
-                    N[b, 0, z] = Hh[b, 0, 0, z]
-                    Ne[b, 0, z] = Hh[b, 1, 0, z]
+                if r < 0:
+                    hx = hy = hz = ht = 0j
                 else:
-                    N[b, i, z] = -DG[b, i, z] - k2[i] * Hh[b, 2, i, z]
-                    Ne[b, i, z] = ikx[i] * Hh[b, 1, i, z] - iky[i] * Hh[b, 0, i, z]
-                N[b, i, n + z] = Hh[b, 3, i, z]
+                    hx = H[b, 0, z, r, k]
+                    hy = H[b, 1, z, r, k]
+                    hz = H[b, 2, z, r, k]
+                    ht = H[b, 3, z, r, k]
+                if mean and i == 0:
+                    N[b, 0, z] = hx
+                    Ne[b, 0, z] = hy
+                else:
+                    N[b, i, z] = -DG[b, i, z] - k2[i] * hz
+                    Ne[b, i, z] = ikx[i] * hy - iky[i] * hx
+                N[b, i, n + z] = ht
 
 
 def _mass_wt(x, d2w1, k2, n, out):

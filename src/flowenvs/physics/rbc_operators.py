@@ -354,14 +354,14 @@ def steady_wall_lift(layout, k2) -> list:
 
 # ----------------------------------------------------------------------------- 3D explicit term
 def field_buffers_3d(B: int, modes: int, nz: int) -> dict:
-    """The arrays :func:`spectral_fields_3d` writes into: ``S (B, 9, modes, nz)`` and three
+    """The arrays :func:`spectral_fields_3d` writes into: ``S (B, 9, modes, nz)`` and
     ``(B, modes, nz)`` work arrays."""
     shape = (B, modes, nz)
     return dict(S=np.empty((B, 9) + shape[1:], dtype=complex),
-                **{k: np.empty(shape, dtype=complex) for k in ("c", "Du", "Dv", "Dw", "D2w", "Deta")})
+                **{k: np.empty(shape, dtype=complex) for k in ("c", "Du", "Dv", "Dw", "D2w", "Deta", "Dth")})
 
 
-def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, threads=1):
+def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, threads=1, levels=None):
     """The 9 spectral fields of the 3D products, ``S (B, 9, modes, nz)`` (flat modes): u, v, w,
     omega, i kx theta, i ky theta, D theta (the mean mode: U, V, 0, -dV/dz, dU/dz, 0), and
     ``D^2 w``, for ``X = [w | theta ...]`` and ``Y = eta`` (``DT``, ``D2T``: the transposed
@@ -369,13 +369,26 @@ def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, thr
     ``buf`` (:func:`field_buffers_3d`).  ``compiled``: the element-wise part compiled
     (:func:`~flowenvs.physics.rbc_kernels.fields_3d`; the same values to round-off), the modes in
     ranges (:func:`~flowenvs.core.threads.aligned_shares`) on ``threads`` threads (the same
-    values whatever the count)."""
+    values whatever the count); with ``levels`` (a :class:`~flowenvs.core.fourier.LevelProducts`
+    of 9 inputs) the fields go straight into its levels-first ``spec`` for
+    :meth:`~flowenvs.core.fourier.LevelProducts.in_place`, and ``S`` is returned as None."""
     n = Y.shape[-1]
     S, c, Du, Dv = buf["S"], buf["c"], buf["Du"], buf["Dv"]
     u, v, wt, ox, oy, oz, tx, ty, tz = (S[:, i] for i in range(9))
     w, th = X[:, :, :n], X[:, :, n:2 * n]
     if compiled:
-        Dw, D2w, Deta = buf["Dw"], buf["D2w"], buf["Deta"]
+        Dw, D2w, Deta, Dth = buf["Dw"], buf["D2w"], buf["Deta"], buf["Dth"]
+        m = Y.shape[1]
+        layout = buf.get(("layout", levels is None))
+        if layout is None:  # where each mode's values go: (destination, strides, offsets)
+            if levels is None:  # modes first: mode i's levels from i nz on
+                layout = (S.reshape(-1), 9 * m * n, m * n, 1, np.arange(m, dtype=np.int64) * n)
+            else:  # levels first, in the padded rows of the level products
+                spec, rows = levels.spec, levels.mode_rows_in
+                sb, sf, sz, sr = (st // spec.itemsize for st in spec.strides[:4])
+                layout = (levels.spec_flat, sb, sf, sz, np.where(rows >= 0, rows * sr + levels.mode_kx, -1))
+            buf[("layout", levels is None)] = layout
+        dst, sb, sf, sz, off = layout
 
         def ranges(share):
             for a, b in share:
@@ -383,12 +396,12 @@ def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, thr
                 np.matmul(w[:, r], DT, out=Dw[:, r])
                 np.matmul(w[:, r], D2T, out=D2w[:, r])
                 np.matmul(Y[:, r], DT, out=Deta[:, r])
-                np.matmul(th[:, r], DT, out=tz[:, r])
-                rk.fields_3d(w[:, r], th[:, r], Y[:, r], Dw[:, r], D2w[:, r], Deta[:, r], ikx[r, 0], iky[r, 0],
-                             inv_k2[r, 0], S[:, :, r], a == 0)
+                np.matmul(th[:, r], DT, out=Dth[:, r])
+                rk.fields_3d(w[:, r], th[:, r], Y[:, r], Dw[:, r], D2w[:, r], Deta[:, r], Dth[:, r], ikx[r, 0],
+                             iky[r, 0], inv_k2[r, 0], dst, off[r], sb, sf, sz, a == 0)
 
-        run_parts(ranges, [(g,) for g in aligned_shares(Y.shape[1], threads)])
-        return S, D2w
+        run_parts(ranges, [(g,) for g in aligned_shares(m, threads)])
+        return (S if levels is None else None), D2w
     Dw = w @ DT
     D2w = w @ D2T
     Deta = Y @ DT
