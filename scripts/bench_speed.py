@@ -7,6 +7,7 @@ Usage::
     python scripts/bench_speed.py --even-odd [--rounds 9] [--batches 1 8]   # the split solve against the dense one
     python scripts/bench_speed.py --kernels [--presets] [--rounds 9] [--batches 1 8 64]   # compiled against numpy
     python scripts/bench_speed.py --threads [--presets] [--rounds 9] [--batches 1 8 64]   # one thread against auto
+    python scripts/bench_speed.py --parts [--batches 1 8] [--repeats 7]   # where a 2D convection step's time goes
 
 Prints, for each configuration, microseconds per solver step (per batch and per
 plant) and env steps per second, and the cost of the FFTs a step needs (the
@@ -468,6 +469,81 @@ def even_odd_main(argv=None):
             _paired_row(p, dim, B, [(split, nullcontext), (dense, nullcontext)], args.rounds, clock)
 
 
+def parts_main(argv=None):
+    """``--parts``: where the time of a 2D convection step goes, for the 64 x 33 plant and the 2D
+    presets' grids, on one thread with the compiled kernels (medians of ``--repeats``, process
+    clock): the whole step, the plant's own transforms, the Chebyshev derivative products, the
+    (w, theta) solve, the multistep sum, the compiled element-wise stages (and the copy into the
+    z-first layout), and the rest (the step less those: Python between the stages, cache misses
+    between them).  Batches up to 8 (one member chunk: the parts are the chunk's own)."""
+    from flowenvs.core import kernels, threads
+    from flowenvs.physics import rbc_kernels as rk
+    from flowenvs.physics.rbc import RBCParams, RBCPlant
+
+    ap = argparse.ArgumentParser(description="where a 2D convection step's time goes")
+    ap.add_argument("--parts", action="store_true")
+    ap.add_argument("--batches", type=int, nargs="+", default=[1, 8])
+    ap.add_argument("--repeats", type=int, default=7)
+    args = ap.parse_args(argv)
+    if not kernels.enabled():
+        raise SystemExit("--parts times the compiled stages: it needs numba (pip install 'flowenvs[fast]')")
+    if max(args.batches) > RBCPlant._CHUNK:
+        raise SystemExit(f"--parts: batches up to {RBCPlant._CHUNK} (one member chunk)")
+    global CLOCK
+    CLOCK = time.process_time
+    print("one thread, process clock, microseconds per plant-step (medians); ratios to the plant's own transforms")
+    print("| grid | N | step | transforms | derivative products | solve | multistep sum | compiled stages "
+          "| rest | step / transforms | (step - solve) / transforms |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    grids = [c for dim, c in _preset_grids([("2D", dict(nx=64, nz=33))]) if dim == "2D"]
+    for cfg in grids:
+        for B in args.batches:
+            with threads.use(1):
+                _parts_row(RBCParams(**cfg), B, args.repeats, rk)
+
+
+def _parts_row(p, B, repeats, rk):
+    pl = rbc_plant(p, B)
+    pl.step(nsteps=3)
+    n, m, X = pl.nz, pl.n_modes, pl.X
+    v = pl._buffers(B)
+    st, sy = pl.stepper, pl.sys_wt
+    sch = st.scheme
+    terms, coefs = st._terms(sch)
+    arrs = [st._hist[j - 1][0][key] for j, key in terms]
+    solver = sy.solver(sch.a[0], st.dt * sch.b[0])
+    out = np.empty((v.q, B, m, 2, n), dtype=complex)
+    f = pl.fourier
+    from flowenvs.core import kernels
+
+    def transforms():
+        for (views,) in v.shares:
+            f.to_physical_into(views[0], views[1])
+            f.to_spectral_into(views[4], views[2])
+
+    def derivatives():
+        for A, a, o in v.mm_pre + (v.mm_post,):
+            np.matmul(A, a, out=o)
+
+    def stages():
+        np.copyto(v.T, X.reshape(B, m, 2, n).transpose(0, 2, 3, 1))
+        rk.fields_2d(*v.fields_args)
+        for (views,) in v.shares:
+            rk.products_2d(*views[5:10], views[4])
+        rk.terms_2d(*v.terms_args, out)
+
+    cost = p.nx * p.nz / (64 * 33)
+    k = max(3, int(300 / (B * cost)))
+    t = {name: median_time(fn, k, repeats) / B * 1e6 for name, fn in (
+        ("step", lambda: pl.step(nsteps=1)), ("transforms", transforms), ("derivatives", derivatives),
+        ("solve", lambda: solver(X)), ("sum", lambda: kernels.combine(coefs, arrs, sy._con_idx, pl._bc)),
+        ("stages", stages))}
+    rest = t["step"] - sum(t[k] for k in ("transforms", "derivatives", "solve", "sum", "stages"))
+    print(f"| {p.nx} x {p.nz} | {B} | {t['step']:.0f} | {t['transforms']:.0f} | {t['derivatives']:.0f} | "
+          f"{t['solve']:.0f} | {t['sum']:.0f} | {t['stages']:.0f} | {rest:.0f} | {t['step'] / t['transforms']:.2f} | "
+          f"{(t['step'] - t['solve']) / t['transforms']:.2f} |", flush=True)
+
+
 if __name__ == "__main__":
     import sys
 
@@ -479,5 +555,7 @@ if __name__ == "__main__":
         kernels_main()
     elif "--threads" in sys.argv:
         threads_main()
+    elif "--parts" in sys.argv:
+        parts_main()
     else:
         main()
