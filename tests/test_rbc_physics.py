@@ -215,14 +215,18 @@ def test_3d_state_stays_a_real_field():
     np.testing.assert_allclose(b[:, 0], np.conj(b[mirror, 0]), atol=1e-15 * np.abs(b).max())
 
 
-@pytest.mark.parametrize("ndim, B", [(2, 11), (3, 5)])
-def test_batched_plant_equals_single_plants(ndim, B):
+@pytest.mark.parametrize("ndim, B, chunk", [(2, 11, None), (2, 11, 2), (3, 5, None)])
+def test_batched_plant_equals_single_plants(ndim, B, chunk, monkeypatch):
     """The nonlinear term runs the batch in groups of members (cache); a batch larger
-    than a group must step every member exactly as a plant of its own."""
+    than a group must step every member exactly as a plant of its own (``chunk``: 2D chunks of
+    that many members, as a wider grid gets them from RBCPlant.CHUNK_WORK_2D)."""
     kw = dict(nx=16, nz=17, Ra=1e4) if ndim == 2 else dict(nx=8, ny=8, alpha_y=1.0, nz=13, Ra=5e3)
     p = RBCParams(**kw)
     rng = np.random.default_rng(3)
+    if chunk is not None:  # 5 fields x 17 levels x 24 padded points a member
+        monkeypatch.setattr(RBCPlant, "CHUNK_WORK_2D", chunk * 5 * 17 * 24)
     plant = RBCPlant(p, batch=B)
+    assert chunk is None or plant._chunk_2d == chunk
     X = 1e-2 * (rng.standard_normal(plant.X.shape) + 1j * rng.standard_normal(plant.X.shape))
     Y = None if plant.Y is None else 1e-2 * (rng.standard_normal(plant.Y.shape) + 1j * rng.standard_normal(plant.Y.shape))
     X[:, :, p.nz:][:, :, [0, -1]] = 0.0  # theta at the walls: the values the step imposes

@@ -175,6 +175,10 @@ class RBCPlant(SpectralPlant):
         self._nu_rows = np.stack([c.D[c.lower], c.D[c.upper]])  # d/dz at the walls
         self._bc = np.zeros((self.batch, self.n_modes, self._nstate), dtype=complex)
         self._buf = {}
+        # members per chunk of the 2D term: the largest power of two (1 to _CHUNK) that
+        # CHUNK_WORK_2D holds (powers of two split the usual batches evenly)
+        fit = max(1, min(self._CHUNK, self.CHUNK_WORK_2D // (5 * n * self.fourier.npad[-1])))
+        self._chunk_2d = 1 << (fit.bit_length() - 1)
         self.reset()
 
     def _set_structure(self, sys_wt):
@@ -461,15 +465,24 @@ class RBCPlant(SpectralPlant):
         return v
 
     _CHUNK = 8
+    CHUNK_WORK_2D = 200_000
+    """Padded physical input values (members x 5 fields x nz x padded nx) of one member chunk of
+    the 2D term, at most: a chunk takes the largest power of two of members that fits, from 1 to
+    8, so that its work arrays stay in cache (each member is stepped as a plant of its own
+    whatever the chunk: the same bits).  On this machine (2026-12-24, one thread, the chunk sizes
+    in turn in one process, medians of paired ratios to chunks of 8): 128 x 65 N = 8 in chunks of 2
+    0.84 (4: 0.88, 3: 0.93), N = 64 0.89; 192 x 33 N = 8 (4) 0.92-0.97 (3: 1.06); 256 x 49 (2)
+    0.88-0.90 (1: 0.86); 384 x 65 (1) 0.88; 512 x 97 (1) 0.90; 64 x 33 keeps 8 (chunks of 4 and 2:
+    1.06 and 1.12), 128 x 33 gets 4 (8, 4 and 2 within 2%)."""
 
     def _explicit_2d(self, X):
         """The 2D nonlinear term, the mass product (None with dynamic walls) and ``D^2 w``
         (z-first) of ``X``, in member chunks."""
         B = X.shape[0]
         nt = 1 if B == 1 else threads_for(B * 5 * self.nz * self.fourier.npad[-1], threshold=self.THREAD_WORK_2D_BATCH)
-        if nt == 1 and B <= self._CHUNK:  # one chunk (every single plant): no split to make
+        if nt == 1 and B <= self._chunk_2d:  # one chunk (every single plant): no split to make
             return self._explicit_2d_chunk(X)
-        ranges = _chunks(B, self._CHUNK, nt)
+        ranges = _chunks(B, self._chunk_2d, nt)
         out = np.empty((1 if self._dynamic else 2,) + X.shape, dtype=complex)
         D2w = np.empty((B, self.nz, self.n_modes), dtype=complex)
         shares = split_range(len(ranges), nt)
