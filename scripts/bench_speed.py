@@ -475,10 +475,11 @@ def parts_main(argv=None):
     clock): the whole step, the plant's own transforms, the Chebyshev derivative products, the
     (w, theta) solve, the multistep sum, the compiled element-wise stages (and the copy into the
     z-first layout), and the rest (the step less those: Python between the stages, cache misses
-    between them).  Batches up to 8 (one member chunk: the parts are the chunk's own)."""
+    between them).  The parts of the term are timed on one member chunk (``RBCPlant.CHUNK_WORK_2D``)
+    and counted per member."""
     from flowenvs.core import kernels, threads
     from flowenvs.physics import rbc_kernels as rk
-    from flowenvs.physics.rbc import RBCParams, RBCPlant
+    from flowenvs.physics.rbc import RBCParams
 
     ap = argparse.ArgumentParser(description="where a 2D convection step's time goes")
     ap.add_argument("--parts", action="store_true")
@@ -487,14 +488,12 @@ def parts_main(argv=None):
     args = ap.parse_args(argv)
     if not kernels.enabled():
         raise SystemExit("--parts times the compiled stages: it needs numba (pip install 'flowenvs[fast]')")
-    if max(args.batches) > RBCPlant._CHUNK:
-        raise SystemExit(f"--parts: batches up to {RBCPlant._CHUNK} (one member chunk)")
     global CLOCK
     CLOCK = time.process_time
     print("one thread, process clock, microseconds per plant-step (medians); ratios to the plant's own transforms")
-    print("| grid | N | step | transforms | derivative products | solve | multistep sum | compiled stages "
+    print("| grid | N | chunk | step | transforms | derivative products | solve | multistep sum | compiled stages "
           "| rest | step / transforms | (step - solve) / transforms |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     grids = [c for dim, c in _preset_grids([("2D", dict(nx=64, nz=33))]) if dim == "2D"]
     for cfg in grids:
         for B in args.batches:
@@ -505,14 +504,16 @@ def parts_main(argv=None):
 def _parts_row(p, B, repeats, rk):
     pl = rbc_plant(p, B)
     pl.step(nsteps=3)
-    n, m, X = pl.nz, pl.n_modes, pl.X
-    v = pl._buffers(B)
+    n, m = pl.nz, pl.n_modes
+    c = min(B, pl._chunk_2d)  # the term's parts: one member chunk, counted per member
+    Xc = np.ascontiguousarray(pl.X[:c])
+    v = pl._buffers(c)
     st, sy = pl.stepper, pl.sys_wt
     sch = st.scheme
     terms, coefs = st._terms(sch)
     arrs = [st._hist[j - 1][0][key] for j, key in terms]
     solver = sy.solver(sch.a[0], st.dt * sch.b[0])
-    out = np.empty((v.q, B, m, 2, n), dtype=complex)
+    out = np.empty((v.q, c, m, 2, n), dtype=complex)
     f = pl.fourier
     from flowenvs.core import kernels
 
@@ -526,7 +527,7 @@ def _parts_row(p, B, repeats, rk):
             np.matmul(A, a, out=o)
 
     def stages():
-        np.copyto(v.T, X.reshape(B, m, 2, n).transpose(0, 2, 3, 1))
+        np.copyto(v.T, Xc.reshape(c, m, 2, n).transpose(0, 2, 3, 1))
         rk.fields_2d(*v.fields_args)
         for (views,) in v.shares:
             rk.products_2d(*views[5:10], views[4])
@@ -534,12 +535,12 @@ def _parts_row(p, B, repeats, rk):
 
     cost = p.nx * p.nz / (64 * 33)
     k = max(3, int(300 / (B * cost)))
-    t = {name: median_time(fn, k, repeats) / B * 1e6 for name, fn in (
-        ("step", lambda: pl.step(nsteps=1)), ("transforms", transforms), ("derivatives", derivatives),
-        ("solve", lambda: solver(X)), ("sum", lambda: kernels.combine(coefs, arrs, sy._con_idx, pl._bc)),
-        ("stages", stages))}
+    t = {name: median_time(fn, k, repeats) / size * 1e6 for name, fn, size in (
+        ("step", lambda: pl.step(nsteps=1), B), ("transforms", transforms, c), ("derivatives", derivatives, c),
+        ("solve", lambda: solver(pl.X), B), ("sum", lambda: kernels.combine(coefs, arrs, sy._con_idx, pl._bc), B),
+        ("stages", stages, c))}
     rest = t["step"] - sum(t[k] for k in ("transforms", "derivatives", "solve", "sum", "stages"))
-    print(f"| {p.nx} x {p.nz} | {B} | {t['step']:.0f} | {t['transforms']:.0f} | {t['derivatives']:.0f} | "
+    print(f"| {p.nx} x {p.nz} | {B} | {c} | {t['step']:.0f} | {t['transforms']:.0f} | {t['derivatives']:.0f} | "
           f"{t['solve']:.0f} | {t['sum']:.0f} | {t['stages']:.0f} | {rest:.0f} | {t['step'] / t['transforms']:.2f} | "
           f"{(t['step'] - t['solve']) / t['transforms']:.2f} |", flush=True)
 
