@@ -99,6 +99,20 @@ def _chunks(B: int, most: int, threads: int) -> list[tuple[int, int]]:
     return split_range(B, threads * per_thread)
 
 
+def _in_member_chunks(B: int, most: int, threads: int, fn) -> None:
+    """``fn(a, b, slot)`` for the member chunks ``a:b`` of :func:`_chunks`, each thread's chunks
+    in turn on that thread (``slot``: the thread's index for its own work buffers; None on one
+    thread)."""
+    ranges = _chunks(B, most, threads)
+    shares = split_range(len(ranges), threads)
+
+    def run(c0, c1, slot):
+        for a, b in ranges[c0:c1]:
+            fn(a, b, slot)
+
+    run_parts(run, [(c0, c1, None if len(shares) == 1 else s) for s, (c0, c1) in enumerate(shares)])
+
+
 class RBCPlant(SpectralPlant):
     """Batched pseudo-spectral DNS of Rayleigh-Benard convection.
 
@@ -482,16 +496,13 @@ class RBCPlant(SpectralPlant):
         nt = 1 if B == 1 else threads_for(B * 5 * self.nz * self.fourier.npad[-1], threshold=self.THREAD_WORK_2D_BATCH)
         if nt == 1 and B <= self._chunk_2d:  # one chunk (every single plant): no split to make
             return self._explicit_2d_chunk(X)
-        ranges = _chunks(B, self._chunk_2d, nt)
         out = np.empty((1 if self._dynamic else 2,) + X.shape, dtype=complex)
         D2w = np.empty((B, self.nz, self.n_modes), dtype=complex)
-        shares = split_range(len(ranges), nt)
 
-        def chunks(c0, c1, slot):  # one thread's chunks, with its own buffers
-            for a, b in ranges[c0:c1]:
-                D2w[a:b] = self._explicit_2d_chunk(X[a:b], out[:, a:b], slot)[2]
+        def chunk(a, b, slot):
+            D2w[a:b] = self._explicit_2d_chunk(X[a:b], out[:, a:b], slot)[2]
 
-        run_parts(chunks, [(c0, c1, None if len(shares) == 1 else s) for s, (c0, c1) in enumerate(shares)])
+        _in_member_chunks(B, self._chunk_2d, nt, chunk)
         return out[0], (None if self._dynamic else out[1]), D2w
 
     def _explicit_2d_chunk(self, X, out=None, slot=None):
@@ -622,16 +633,13 @@ class RBCPlant(SpectralPlant):
         if nt == 1 and B <= self._CHUNK_3D:
             N, d2w = self._explicit_3d(X, Y)
             return N, d2w, None
-        ranges = _chunks(B, self._CHUNK_3D, nt)
         N = [np.empty_like(X), np.empty_like(Y)]
         d2w = np.empty_like(Y)
-        shares = split_range(len(ranges), nt)
 
-        def chunks(c0, c1, slot):
-            for a, b in ranges[c0:c1]:
-                (N[0][a:b], N[1][a:b]), d2w[a:b] = self._explicit_3d(X[a:b], Y[a:b], slot)
+        def chunk(a, b, slot):
+            (N[0][a:b], N[1][a:b]), d2w[a:b] = self._explicit_3d(X[a:b], Y[a:b], slot)
 
-        run_parts(chunks, [(c0, c1, None if len(shares) == 1 else s) for s, (c0, c1) in enumerate(shares)])
+        _in_member_chunks(B, self._CHUNK_3D, nt, chunk)
         return N, d2w, None
 
     def _explicit_3d(self, X, Y, slot=None):
@@ -652,8 +660,9 @@ class RBCPlant(SpectralPlant):
             lp = buf["lp"]
             H = lp.in_place(rk.rotational_products)  # the fields went straight into lp.spec
             rows, cols = lp.mode_rows_out, lp.mode_kx
-            if "G" not in buf:
+            if "G" not in buf:  # made once, with the mode shares of the level products' threads
                 buf["G"], buf["DG"] = (np.empty((B, self.n_modes, n), dtype=complex) for _ in range(2))
+                buf["mode_shares"] = [(g,) for g in aligned_shares(self.n_modes, len(lp.shares))]
             G, DG, DT = buf["G"], buf["DG"], self._DT
             N = np.empty((B, self.n_modes, 2 * n), dtype=complex)
             Ne = np.empty((B, self.n_modes, n), dtype=complex)
@@ -665,7 +674,7 @@ class RBCPlant(SpectralPlant):
                     np.matmul(G[:, r], DT, out=DG[:, r])
                     rk.terms_3d(H, rows[r], cols[r], DG[:, r], ikx[r], iky[r], k2[r], N[:, r], Ne[:, r], a == 0)
 
-            run_parts(ranges, [(g,) for g in aligned_shares(self.n_modes, len(buf["lp"].shares))])
+            run_parts(ranges, buf["mode_shares"])
             return [N, Ne], D2w
         ikx, iky = self._ikx, self._iky
         Hh = buf["lp"](S, rotational_products)
