@@ -7,7 +7,8 @@ Usage::
     python scripts/bench_speed.py --even-odd [--rounds 9] [--batches 1 8]   # the split solve against the dense one
     python scripts/bench_speed.py --kernels [--presets] [--rounds 9] [--batches 1 8 64]   # compiled against numpy
     python scripts/bench_speed.py --threads [--presets] [--rounds 9] [--batches 1 8 64]   # one thread against auto
-    python scripts/bench_speed.py --parts [--batches 1 8] [--repeats 7]   # where a 2D convection step's time goes
+    python scripts/bench_speed.py --parts [--batches 1 8] [--repeats 7] [--out results/bench]   # where a 2D
+        # convection step's time goes (also writes parts.csv and parts.png: the parts as stacked bars)
 
 Prints, for each configuration, microseconds per solver step (per batch and per
 plant) and env steps per second, and the cost of the FFTs a step needs (the
@@ -29,7 +30,6 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-import scipy.fft  # noqa: E402
 
 
 CLOCK = time.perf_counter
@@ -476,7 +476,9 @@ def parts_main(argv=None):
     (w, theta) solve, the multistep sum, the compiled element-wise stages (and the copy into the
     z-first layout), and the rest (the step less those: Python between the stages, cache misses
     between them).  The parts of the term are timed on one member chunk (``RBCPlant.CHUNK_WORK_2D``)
-    and counted per member."""
+    and counted per member.  Also the generic transforms of the plain run (the targets' reference);
+    writes ``parts.csv`` and ``parts.png`` (stacked bars scaled by the generic transforms) into
+    ``--out``."""
     from flowenvs.core import kernels, threads
     from flowenvs.physics import rbc_kernels as rk
     from flowenvs.physics.rbc import RBCParams
@@ -485,20 +487,61 @@ def parts_main(argv=None):
     ap.add_argument("--parts", action="store_true")
     ap.add_argument("--batches", type=int, nargs="+", default=[1, 8])
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--out", default="results/bench")
     args = ap.parse_args(argv)
     if not kernels.enabled():
         raise SystemExit("--parts times the compiled stages: it needs numba (pip install 'flowenvs[fast]')")
     global CLOCK
     CLOCK = time.process_time
-    print("one thread, process clock, microseconds per plant-step (medians); ratios to the plant's own transforms")
+    print("one thread, process clock, microseconds per plant-step (medians); ratios to the plant's own transforms;"
+          " 'generic' the transforms of the table of the plain run (FourierGrid's calls on the whole batch)")
     print("| grid | N | chunk | step | transforms | derivative products | solve | multistep sum | compiled stages "
-          "| rest | step / transforms | (step - solve) / transforms |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| rest | step / transforms | (step - solve) / transforms | generic transforms | step / generic |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     grids = [c for dim, c in _preset_grids([("2D", dict(nx=64, nz=33))]) if dim == "2D"]
+    rows = []
     for cfg in grids:
         for B in args.batches:
             with threads.use(1):
-                _parts_row(RBCParams(**cfg), B, args.repeats, rk)
+                rows.append(_parts_row(RBCParams(**cfg), B, args.repeats, rk))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "parts.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    _parts_figure(rows, out / "parts.png")
+    print(f"\nwrote {out / 'parts.csv'} and {out / 'parts.png'}")
+
+
+PARTS = (("transforms", "transforms (the plant's own)"), ("derivatives", "Chebyshev derivative products"),
+         ("solve", "(w, theta) solve"), ("sum", "multistep sum"), ("stages", "compiled element-wise stages"),
+         ("rest", "rest (Python, cache misses)"))
+
+
+def _parts_figure(rows, path):
+    """Stacked bars of the parts of each step (µs per plant-step), each grid's bar scaled by its
+    generic transforms, with the target (2 times the transforms) marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 0.4 * len(rows) + 2.0), layout="constrained")
+    labels = [f"{r['nx']} x {r['nz']}, N = {r['N']}" for r in rows]
+    y = np.arange(len(rows))[::-1]
+    left = np.zeros(len(rows))
+    for key, name in PARTS:
+        width = np.array([max(r[key], 0.0) / r["generic"] for r in rows])
+        ax.barh(y, width, left=left, label=name)
+        left += width
+    ax.axvline(2.0, color="k", ls="--", lw=1, label="target: 2 x the transforms")
+    ax.set_yticks(y, labels)
+    ax.set_xlabel("time per plant-step / the generic transforms' time (one thread)")
+    ax.set_title("Where a 2D convection step's time goes")
+    fig.legend(fontsize=7, ncol=3, loc="outside lower center")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def _parts_row(p, B, repeats, rk):
@@ -539,10 +582,13 @@ def _parts_row(p, B, repeats, rk):
         ("step", lambda: pl.step(nsteps=1), B), ("transforms", transforms, c), ("derivatives", derivatives, c),
         ("solve", lambda: solver(pl.X), B), ("sum", lambda: kernels.combine(coefs, arrs, sy._con_idx, pl._bc), B),
         ("stages", stages, c))}
-    rest = t["step"] - sum(t[k] for k in ("transforms", "derivatives", "solve", "sum", "stages"))
+    t["rest"] = t["step"] - sum(t[k] for k in ("transforms", "derivatives", "solve", "sum", "stages"))
+    t["generic"] = fft_reference(pl, repeats) / B * 1e6
     print(f"| {p.nx} x {p.nz} | {B} | {c} | {t['step']:.0f} | {t['transforms']:.0f} | {t['derivatives']:.0f} | "
-          f"{t['solve']:.0f} | {t['sum']:.0f} | {t['stages']:.0f} | {rest:.0f} | {t['step'] / t['transforms']:.2f} | "
-          f"{(t['step'] - t['solve']) / t['transforms']:.2f} |", flush=True)
+          f"{t['solve']:.0f} | {t['sum']:.0f} | {t['stages']:.0f} | {t['rest']:.0f} | {t['step'] / t['transforms']:.2f} | "
+          f"{(t['step'] - t['solve']) / t['transforms']:.2f} | {t['generic']:.0f} | {t['step'] / t['generic']:.2f} |",
+          flush=True)
+    return dict(nx=p.nx, nz=p.nz, N=B, chunk=c, **{k: round(v, 1) for k, v in t.items()})
 
 
 if __name__ == "__main__":
