@@ -395,7 +395,8 @@ class LevelProducts:
         self.rows_out = [(s_lo, d_lo), (s_hi, d_hi)]
         self.spec, self.spec_flat = _level_array(lead + (n_in, nz), npy, nkx)
         self.hout, _ = _level_array(lead + (n_out, nz), npy, nkx)
-        self.out = np.zeros(lead + (n_out, ny, nkx, nz), dtype=complex)
+        self._out_shape = lead + (n_out, ny, nkx, nz)
+        self.out = None  # the modes-first products of __call__ (made at its first call; in_place needs none)
         self.n_modes = ny * nkx
         rows_in, rows_out = np.full(ny, -1, dtype=np.int64), np.full(ny, -1, dtype=np.int64)
         for rows, pairs in ((rows_in, self.rows_in), (rows_out, self.rows_out)):
@@ -439,6 +440,8 @@ class LevelProducts:
         g, nz = self.grid, self.nz
         ny, nkx = g.mode_shape
         S5 = S.reshape(S.shape[:-2] + (ny, nkx, nz))
+        if self.out is None:
+            self.out = np.zeros(self._out_shape, dtype=complex)
         # each block's levels transposed in and back on the thread that transforms them
         run_parts(self._blocks, [(S5, blocks, buf, product) for blocks, buf in self.shares])
         return self.out.reshape(self.out.shape[:-3] + (self.n_modes, nz))

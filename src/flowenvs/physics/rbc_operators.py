@@ -400,7 +400,10 @@ def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, thr
                 rk.fields_3d(w[:, r], th[:, r], Y[:, r], Dw[:, r], D2w[:, r], Deta[:, r], Dth[:, r], ikx[r, 0],
                              iky[r, 0], inv_k2[r, 0], dst, off[r], sb, sf, sz, a == 0)
 
-        run_parts(ranges, [(g,) for g in aligned_shares(m, threads)])
+        shares = buf.get(("shares", threads))
+        if shares is None:
+            shares = buf[("shares", threads)] = [(g,) for g in aligned_shares(m, threads)]
+        run_parts(ranges, shares)
         return (S if levels is None else None), D2w
     Dw = w @ DT
     D2w = w @ D2T
