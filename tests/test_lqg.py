@@ -158,6 +158,15 @@ def test_saturation_feeds_applied_input(env2d):
     # prior = A s + B u_applied
     expect = d.model.A_start[0] @ g.post[0, i] + d.model.B_start[0][:, 0] * applied[3]
     np.testing.assert_allclose(g.prior[0, i], expect, rtol=1e-12, atol=1e-14)
+    # `demand`: the peak of the pattern before the bound; scaling it by its peak gives the
+    # same pattern, so where clipping left a point alone the two actions agree
+    scaled = LQGController.from_env(env2d, saturation="scale")
+    b, _ = scaled.predict(obs, episode_start=np.array([True]))
+    assert scaled.demand[0] == pytest.approx(ctl.demand[0], rel=1e-12) and ctl.demand[0] > 1.0
+    assert np.abs(b).max() == pytest.approx(1.0, rel=1e-6)
+    free = np.abs(a) < 1.0
+    assert free.any() and not free.all()
+    np.testing.assert_allclose(b[free] * ctl.demand[0], a[free], rtol=0, atol=1e-5)
 
 
 def test_estimator_tracks_small_amplitude_dns():

@@ -154,3 +154,27 @@ def test_curriculum_learners_hold_1p5e4_where_their_sources_grow():
     env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4, episode_time=1.2)
     r = onset.summarise(onset.episode(env, SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / "ppo-ra15k-seed0", env=env)))
     assert abs(r["growth_late"] / (2 * sigma.max()) - 1.0) < 0.03, (r["growth_late"], sigma.max())
+
+
+def test_lqg_weights_scan_records_the_demand(tmp_path):
+    """scripts/rbc_lqg_weights.py at Ra 1e4 from the rolls (seed 0): the package's design brings
+    them back to conduction, saturated at first (demand 3.8 times the bound at the first env step,
+    final Nu - 1 4.2e-9 in docs/onset-map.md); the least-effort design (large gamma, no decay rate)
+    asks for less at first (2.1) and does not (0.99)."""
+    import json
+
+    scan = load_script("scripts/rbc_lqg_weights.py")
+    rows = {}
+    for gamma, rate in (("0.1", "20"), ("1e5", "0")):
+        out = tmp_path / gamma
+        scan.main(["--ra", "1e4", "--gammas", gamma, "--decay-rates", rate, "--saturation", "clip", "--out", str(out)])
+        (rows[gamma],) = json.loads((out / "lqg_weights.json").read_text())["rows"]
+        assert (out / "lqg_weights.md").read_text().count("\n| 10000 |") == 1
+    package, least = rows["0.1"], rows["1e5"]
+    assert package["gamma"] == 0.1 and package["decay_rate"] == 20.0 and least["decay_rate"] == 0.0
+    assert package["held"] and package["final"] < 1e-7
+    assert 0.1 < package["sat"] < 0.5  # 24% of the steps saturated
+    assert not least["held"] and least["final"] > 0.5 and least["sat"] > 0.9
+    # both beyond the bound from the first step, the least-effort design less so (3.82, 2.15)
+    assert package["demand_first"] > least["demand_first"] > 1.0
+    assert abs(package["demand_first"] / 3.82 - 1) < 0.01 and abs(least["demand_first"] / 2.146 - 1) < 0.01

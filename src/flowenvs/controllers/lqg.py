@@ -188,6 +188,9 @@ class LQGController(Controller):
         ``|k|^2 (rounded) -> ModeDesign``.
     saturated : ndarray of bool
         Per batch member, whether the last action hit the bound (before clipping).
+    demand : ndarray of float
+        Per batch member, the largest |wall temperature| the last action demanded, over
+        theta_max, before clipping or scaling (``saturated`` is ``demand > 1``).
     """
 
     def __init__(
@@ -265,6 +268,7 @@ class LQGController(Controller):
         self._groups = [_Group([m for m, _ in g], [ds for _, ds in g]) for g in groups.values()]
         self._batch = None
         self.saturated = np.zeros(0, dtype=bool)
+        self.demand = np.zeros(0)
 
     # ---------------------------------------------------------------- construction
     @classmethod
@@ -311,7 +315,7 @@ class LQGController(Controller):
             y = np.moveaxis(yhat[:, :, g.modes], 1, 2)  # (B, modes, planes)
             uhat[:, g.modes] = g.update(y)
         vals = f.values(uhat.reshape((B,) + f.mode_shape), size=self.action_shape) / self.theta_max
-        peak = np.abs(vals).reshape(B, -1).max(axis=1)
+        self.demand = peak = np.abs(vals).reshape(B, -1).max(axis=1)
         self.saturated = peak > 1.0
         if self.saturation == "scale":  # same shape, scaled into the box
             vals = vals * (1.0 / np.maximum(peak, 1.0)).reshape((B,) + (1,) * len(self.action_shape))
@@ -334,7 +338,7 @@ class LQGController(Controller):
             y = np.moveaxis(yhat[:, :, g.modes], 1, 2)  # (B, modes, planes)
             uhat[:, :, g.modes] = np.moveaxis(g.update(y), -1, 1)
         vals = f.values(uhat.reshape((B, 2) + f.mode_shape), size=self._line) / self.theta_max
-        peak = np.abs(vals).reshape(B, -1).max(axis=1)
+        self.demand = peak = np.abs(vals).reshape(B, -1).max(axis=1)
         self.saturated = peak > 1.0
         if self.saturation == "scale":
             vals = vals * (1.0 / np.maximum(peak, 1.0)).reshape((B,) + (1,) * len(self.action_shape))

@@ -148,6 +148,11 @@ class ScheduledLQG(Controller):
     def saturated(self):
         return self.active.saturated
 
+    @property
+    def demand(self):
+        """The active design's :attr:`LQGController.demand` (peak demand over the bound)."""
+        return self.active.demand
+
     def set_rayleigh(self, Ra, *, rescale=True, restart=True) -> None:
         """Announce the plant's Rayleigh number ``Ra`` (after a step); switches the gains.
         A call with the current Ra does nothing."""
