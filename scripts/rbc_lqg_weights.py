@@ -21,7 +21,10 @@ Usage::
 
     python scripts/rbc_lqg_weights.py [--ra 1e4,1.5e4,2e4,3e4] [--gammas 0.1,1e3,1e5]
         [--decay-rates 20,0] [--saturation clip,scale] [--start rolls|modes]
-        [--init-amplitude 1e-4] [--seed 0] [--out results/rbc/lqg_weights]
+        [--init-amplitude 1e-4] [--seed 0] [--kw KEY=VALUE ...] [--out results/rbc/lqg_weights]
+
+``--kw`` passes env keyword arguments (repeatable), for example another grid, step or actuator
+count: ``--kw nx=64 --kw nz=33 --kw dt=1e-4 --kw control_interval=5 --kw n_act=48 --kw n_obs=48``.
 
 Cost (one core): a case takes 1-4 s at Ra <= 1.5e4 (64 x 33) and 3-10 s at 2e4-3e4
 (128 x 33); the designs of a new weight at a new Ra some seconds more.  Writes
@@ -45,6 +48,7 @@ import numpy as np  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 import flowenvs  # noqa: E402,F401
+from flowenvs.agents import parse_kwargs  # noqa: E402
 from flowenvs.controllers import LQGController  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from rbc_onset_map import holds, late_growth  # noqa: E402  (the onset map's test of "held")
@@ -87,7 +91,7 @@ def table(rows: list[dict]) -> str:
             "| final Nu - 1 | mean Nu - 1 | held |\n|---|---|---|---|---|---|---|---|---|\n")
     body = "".join(
         f"| {r['Ra']:g} | {r['gamma']:g} | {r['decay_rate']:g} | {r['saturation']} | "
-        f"{r['demand_first']:.1f}, {r['demand_median']:.1f}, {r['demand_last']:.1f} | {100 * r['sat']:.0f}% | "
+        f"{r['demand_first']:.3g}, {r['demand_median']:.3g}, {r['demand_last']:.3g} | {100 * r['sat']:.0f}% | "
         f"{r['final']:.2e}{' (diverged)' if r['diverged'] else ''} | {r['mean']:.2e} | "
         f"{'**yes**' if r['held'] else 'no'} |\n"
         for r in rows
@@ -106,9 +110,14 @@ def parse(argv=None):
                     help="the env's default start (rolls up to 3e4) unless given")
     ap.add_argument("--init-amplitude", type=float, default=1e-4, help="with --start modes")
     ap.add_argument("--seed", type=int, default=0, help="reset seed of the episode")
+    ap.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
     ap.add_argument("--out", type=Path, default=Path("results/rbc/lqg_weights"))
     a = ap.parse_args(argv)
     a.saturation = [s.strip() for s in a.saturation.split(",") if s.strip()]
+    try:
+        a.env_kw = parse_kwargs(a.kw)
+    except ValueError as e:
+        ap.error(str(e))
     bad = [s for s in a.saturation if s not in ("clip", "scale")]
     if bad:
         ap.error(f"--saturation takes clip and scale, got {bad}")
@@ -119,7 +128,9 @@ def parse(argv=None):
 
 def main(argv=None):
     a = parse(argv)
-    kw = {} if a.start is None else {"initial_state": a.start}
+    kw = dict(a.env_kw)
+    if a.start is not None:
+        kw["initial_state"] = a.start
     if a.start == "modes":
         kw["init_amplitude"] = a.init_amplitude
     cases = list(itertools.product(a.ra, a.gammas, a.decay_rates, a.saturation))
