@@ -59,7 +59,8 @@ def floats(text: str) -> list[float]:
 
 
 def run_case(env, ctl, seed: int) -> dict:
-    """One episode of ``ctl`` on ``env``: the demand per env step and the Nu - 1 record."""
+    """One episode of ``ctl`` on ``env``: its demand (first, median, last, fraction above 1) and
+    its Nu - 1 (final, mean; held or not)."""
     obs, info = env.reset(seed=seed)
     ctl.reset()
     demand, nu1, start, diverged = [], [], True, False
