@@ -43,7 +43,7 @@ import numpy as np
 
 from ..core import BlockStepper, ChebyshevGrid
 from ..core import kernels
-from ..core.threads import aligned_shares, run_parts, split_range, threads_for
+from ..core.threads import run_parts, split_range, threads_for
 from .plant_base import SpectralPlant
 from . import rbc_kernels as rk
 from .rbc_params import RBCParams
@@ -57,6 +57,7 @@ from .rbc_operators import (  # noqa: F401
     eta_system,
     field_buffers_3d,
     is_dynamic,
+    mode_shares,
     rotational_products,
     spectral_fields_3d,
     wall_layout,
@@ -660,9 +661,8 @@ class RBCPlant(SpectralPlant):
             lp = buf["lp"]
             H = lp.in_place(rk.rotational_products)  # the fields went straight into lp.spec
             rows, cols = lp.mode_rows_out, lp.mode_kx
-            if "G" not in buf:  # made once, with the mode shares of the level products' threads
+            if "G" not in buf:
                 buf["G"], buf["DG"] = (np.empty((B, self.n_modes, n), dtype=complex) for _ in range(2))
-                buf["mode_shares"] = [(g,) for g in aligned_shares(self.n_modes, len(lp.shares))]
             G, DG, DT = buf["G"], buf["DG"], self._DT
             N = np.empty((B, self.n_modes, 2 * n), dtype=complex)
             Ne = np.empty((B, self.n_modes, n), dtype=complex)
@@ -674,7 +674,7 @@ class RBCPlant(SpectralPlant):
                     np.matmul(G[:, r], DT, out=DG[:, r])
                     rk.terms_3d(H, rows[r], cols[r], DG[:, r], ikx[r], iky[r], k2[r], N[:, r], Ne[:, r], a == 0)
 
-            run_parts(ranges, buf["mode_shares"])
+            run_parts(ranges, mode_shares(buf, self.n_modes, len(lp.shares)))  # those of the fields
             return [N, Ne], D2w
         ikx, iky = self._ikx, self._iky
         Hh = buf["lp"](S, rotational_products)

@@ -148,11 +148,12 @@ def _flux_3d(H, rows, kx, ikx, iky, G):
         for i in range(m):
             r = rows[i]
             k = kx[i]
-            for z in range(n):
-                if r < 0:
+            if r < 0:
+                for z in range(n):
                     G[b, i, z] = 0.0
-                else:
-                    G[b, i, z] = ikx[i] * H[b, 0, z, r, k] + iky[i] * H[b, 1, z, r, k]
+                continue
+            for z in range(n):
+                G[b, i, z] = ikx[i] * H[b, 0, z, r, k] + iky[i] * H[b, 1, z, r, k]
 
 
 def _terms_3d(H, rows, kx, DG, ikx, iky, k2, N, Ne, mean):

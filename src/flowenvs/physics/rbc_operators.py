@@ -361,6 +361,15 @@ def field_buffers_3d(B: int, modes: int, nz: int) -> dict:
                 **{k: np.empty(shape, dtype=complex) for k in ("c", "Du", "Dv", "Dw", "D2w", "Deta", "Dth")})
 
 
+def mode_shares(buf: dict, modes: int, threads: int) -> list:
+    """The mode ranges of :func:`~flowenvs.core.threads.aligned_shares` for ``threads`` threads, as
+    :func:`~flowenvs.core.threads.run_parts` arguments, kept in ``buf`` (one list per count)."""
+    key = ("mode_shares", modes, threads)
+    if key not in buf:
+        buf[key] = [(g,) for g in aligned_shares(modes, threads)]
+    return buf[key]
+
+
 def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, threads=1, levels=None):
     """The 9 spectral fields of the 3D products, ``S (B, 9, modes, nz)`` (flat modes): u, v, w,
     omega, i kx theta, i ky theta, D theta (the mean mode: U, V, 0, -dV/dz, dU/dz, 0), and
@@ -400,10 +409,7 @@ def spectral_fields_3d(X, Y, DT, D2T, ikx, iky, inv_k2, buf, compiled=False, thr
                 rk.fields_3d(w[:, r], th[:, r], Y[:, r], Dw[:, r], D2w[:, r], Deta[:, r], Dth[:, r], ikx[r, 0],
                              iky[r, 0], inv_k2[r, 0], dst, off[r], sb, sf, sz, a == 0)
 
-        shares = buf.get(("shares", threads))
-        if shares is None:
-            shares = buf[("shares", threads)] = [(g,) for g in aligned_shares(m, threads)]
-        run_parts(ranges, shares)
+        run_parts(ranges, mode_shares(buf, m, threads))
         return (S if levels is None else None), D2w
     Dw = w @ DT
     D2w = w @ D2T
