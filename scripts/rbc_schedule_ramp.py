@@ -19,7 +19,9 @@ each.  Controllers (``predict`` told the env's announced ``info["Ra"]``):
 * ``zero after the first stage``: the same scheduled LQG until the first step, no control
   after (how fast conduction is lost without control).
 
-``--cases local`` gives the learners' class instead (or as well: ``--cases lqg,local``): the
+``--cases scheduled`` runs the scheduled row alone (for long ramps, where the two reference
+rows only repeat that conduction is lost).  ``--cases local`` gives the learners' class
+instead (or as well: ``--cases lqg,local``): the
 static local law designed at each Ra (``ProportionalController.local_design(env,
 Ra_design=...)``), switched by :class:`~flowenvs.controllers.ScheduledLaw`, on the raw
 readings and with their plane means removed (``ScheduledLaw(remove_mean=True)``: the
@@ -64,6 +66,8 @@ markdown table.  Results and cost: docs/onset-map.md ("From a suppressed state u
     python scripts/rbc_schedule_ramp.py                                        # 1e4 -> 7e4: held
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5 \
         --stage-time 0.2 --n-act 48                                            # held to 9e4
+    python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,8.5e4,9e4,9.5e4,1e5 \
+        --stage-time 0.2 --n-act 48 --cases scheduled                          # held to 1e5
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4 --dt 4e-4 --cases local   # the local law: 2e4
 """
 
@@ -102,8 +106,9 @@ def parse(argv=None):
     ap.add_argument("--n-act", type=int, default=None, help="actuator and sensor points (default: the env's)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--cases", default="lqg",
-                    help="comma-separated families of rows: lqg (the three LQG rows), local (the static local law "
-                         "designed at each Ra, scheduled, and its first design kept)")
+                    help="comma-separated families of rows: lqg (the three LQG rows), scheduled (the scheduled LQG "
+                         "row alone), local (the static local law designed at each Ra, scheduled, and its first "
+                         "design kept)")
     ap.add_argument("--model", action="append", default=[], metavar="DIR",
                     help="a trained model (results folder) kept through the whole ramp: one row each (repeatable)")
     ap.add_argument("--schedule-models", action="append", default=[], metavar="RA=DIR,RA=DIR...",
@@ -111,9 +116,9 @@ def parse(argv=None):
     ap.add_argument("--out", default="results/rbc/schedule_ramp")
     a = ap.parse_args(argv)
     a.families = [c.strip() for c in a.cases.split(",") if c.strip()]
-    bad = sorted(set(a.families) - {"lqg", "local"})
+    bad = sorted(set(a.families) - {"lqg", "scheduled", "local"})
     if bad or not (a.families or a.model or a.schedule_models):
-        ap.error(f"--cases takes lqg and local (got {a.cases!r}); give at least one case")
+        ap.error(f"--cases takes lqg, scheduled and local (got {a.cases!r}); give at least one case")
     try:
         a.schedules = [{float(r): d for r, d in (item.split("=", 1) for item in sm.split(",") if item.strip())}
                        for sm in a.schedule_models]
@@ -234,12 +239,13 @@ def build_cases(a, env, starts):
     from flowenvs.controllers.sb3_agent import SB3Agent
 
     cases = []
-    if "lqg" in a.families:
+    if {"lqg", "scheduled"} & set(a.families):
         t0 = time.time()
         designs = [LQGController.from_env(env, Ra_design=r) for r in a.ras]
         print(f"{len(designs)} LQG designs: {time.time() - t0:.0f} s")
+        cases.append(("scheduled", lambda: ScheduledLQG(designs, Ra=a.ras[0]), None))
+    if "lqg" in a.families:
         cases += [
-            ("scheduled", lambda: ScheduledLQG(designs, Ra=a.ras[0]), None),
             ("first design kept", lambda: ScheduledLQG(designs[:1], Ra=a.ras[0]), None),
             ("zero after the first stage", lambda: ScheduledLQG(designs, Ra=a.ras[0]), float(starts[0])),
         ]

@@ -62,7 +62,7 @@ def test_last_stage_growth_is_the_rate_of_ke(ramp, sigma, grows):
 
 
 @pytest.mark.parametrize("argv", [["--ra", "2e4,1e4"], ["--ra", "1e4"], ["--ra", "1e4,x"], ["--grid", "64"],
-                                  ["--stage-time", "0"]])
+                                  ["--stage-time", "0"], ["--cases", "nope"]])
 def test_bad_arguments(ramp, argv):
     with pytest.raises(SystemExit):
         ramp.parse(argv)
@@ -85,6 +85,28 @@ def test_scheduled_lqg_holds_through_a_ra_step_the_first_design_does_not(ramp, t
     zero = out["cases"]["zero after the first stage"]
     assert zero["held_to"] == 1e4 and zero["stages"][1]["ke"] > 1e-2  # lost at 1.5e4 without control
     assert (tmp_path / "schedule_ramp.png").exists()
+
+
+@pytest.mark.expensive
+def test_scheduled_lqg_reaches_1e5_in_small_steps_not_in_steps_of_1e4(ramp, tmp_path):
+    """48 actuators, 64 x 33, control time 5e-4, stages of 0.2 diffusion times (about 3
+    minutes, most of it the 24 designs).  Measured (2026-12-24): with steps of 5e3 above 8e4
+    the scheduled LQG holds 1e5 (the last stage ends at KE / KE_0 = 2.4e-20, Nu - 1 = 2.0e-15,
+    KE decaying at 17.7 per diffusion time); with steps of 1e4 it ends the 9e4 stage at
+    KE / KE_0 = 1.1e-7 and loses 1e5 (KE / KE_0 = 54, at the bound), although the 1e5 design
+    is linearly stable at every wavenumber there: the loss is the Ra step's transient."""
+    low = "1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4"
+    common = ["--stage-time", "0.2", "--n-act", "48", "--cases", "scheduled"]
+    fine = ramp.main(["--ra", low + ",8.5e4,9e4,9.5e4,1e5", *common, "--out", str(tmp_path / "fine")])
+    coarse = ramp.main(["--ra", low + ",9e4,1e5", *common, "--out", str(tmp_path / "coarse")])
+    assert list(fine["cases"]) == ["scheduled"]
+    fine, coarse = fine["cases"]["scheduled"], coarse["cases"]["scheduled"]
+    assert fine["held_to"] == 1e5
+    top = fine["stages"][-1]
+    assert top["ke"] < 1e-18 and abs(top["dnu"]) < 1e-12 and top["held_map"] and top["ke_rate"] < -10
+    assert coarse["held_to"] == 9e4
+    assert 1e-8 < coarse["stages"][-2]["ke"] < 1e-4  # held, but grown after the step from 8e4
+    assert not coarse["stages"][-1]["held"] and coarse["stages"][-1]["amax"] >= 1.0
 
 
 def test_plane_means_removed_change_only_saturated_actions():
