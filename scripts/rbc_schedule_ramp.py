@@ -57,7 +57,11 @@ only shows how fast conduction is lost.  With the default control time of Ra 1e4
 64 x 33 at dt 4e-4) the scheduled LQG loses the 7e4 stage: the closed loop sampled that
 slowly does not hold the fastest modes there.  ``--n-act`` sets the actuator and sensor
 points (32: resolves |k| <= 15; the conduction state at 1e5 is unstable up to k = 17,
-docs/onset-map.md).
+docs/onset-map.md).  ``--obs-dtype float64`` gives the controllers float64 readings (the env's
+``observation_dtype``): after a Ra step the readings carry the uniform conduction transient,
+and its rounding to float32 (some 1e-9 of Delta T) is noise that the loop at high Ra
+amplifies; on float64 readings the steps of 1e4 hold 1e5, which on float32 ones need steps of
+at most 6% above 8e4 (docs/onset-map.md, "Reaching 1e5 and beyond").
 
 Writes ``schedule_ramp.json`` and ``schedule_ramp.png`` (KE / KE_0 and |Nu - 1| against
 time, the stages marked) into ``--out`` (default results/rbc/schedule_ramp) and prints a
@@ -65,9 +69,11 @@ markdown table.  Results and cost: docs/onset-map.md ("From a suppressed state u
 
     python scripts/rbc_schedule_ramp.py                                        # 1e4 -> 7e4: held
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5 \
-        --stage-time 0.2 --n-act 48                                            # held to 9e4
+        --stage-time 0.2 --n-act 48                                            # held to 9e4 (float32)
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,8.5e4,9e4,9.5e4,1e5 \
         --stage-time 0.2 --n-act 48 --cases scheduled                          # held to 1e5
+    python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5 \
+        --stage-time 0.2 --n-act 48 --cases scheduled --obs-dtype float64      # held to 1e5
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4 --dt 4e-4 --cases local   # the local law: 2e4
 """
 
@@ -105,6 +111,8 @@ def parse(argv=None):
                     help="grid, step and control interval of the last Ra's preset (overrides the three above)")
     ap.add_argument("--n-act", type=int, default=None, help="actuator and sensor points (default: the env's)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--obs-dtype", default="float32", choices=("float32", "float64"),
+                    help="the readings' precision (the env's observation_dtype; default float32)")
     ap.add_argument("--cases", default="lqg",
                     help="comma-separated families of rows: lqg (the three LQG rows), scheduled (the scheduled LQG "
                          "row alone), local (the static local law designed at each Ra, scheduled, and its first "
@@ -153,6 +161,8 @@ def make_env(a):
         kw = dict(nx=a.nx, nz=a.nz, dt=a.dt, control_interval=a.control_interval)
     if a.n_act is not None:
         kw.update(n_act=a.n_act, n_obs=a.n_act)
+    if a.obs_dtype != "float32":
+        kw.update(observation_dtype=a.obs_dtype)
     starts = np.cumsum([a.first_stage_time] + [a.stage_time] * (len(a.ras) - 2) + [a.hold_time])
     sched = tuple((float(t), float(r)) for t, r in zip(starts[:-1], a.ras[1:]))
     env = gym.make("RBCSuppress-v0", Ra=a.ras[0], initial_state="rolls", ra_schedule=sched,
@@ -275,10 +285,12 @@ def main(argv=None):
     a = parse(argv)
     env, kw, starts = make_env(a)
     print(f"grid {kw['nx']} x {kw['nz']}, dt {kw['dt']:g}, control interval {kw['control_interval']}, "
-          f"n_act {env.unwrapped.config.n_act}; stages {a.ras} ending at t = {np.round(starts, 4).tolist()}")
+          f"n_act {env.unwrapped.config.n_act}, {a.obs_dtype} readings; "
+          f"stages {a.ras} ending at t = {np.round(starts, 4).tolist()}")
     cases = build_cases(a, env, starts)
     out = dict(ra=a.ras, starts=starts.tolist(), grid=[kw["nx"], kw["nz"]], dt=kw["dt"],
-               control_interval=kw["control_interval"], n_act=env.unwrapped.config.n_act, seed=a.seed, cases={})
+               control_interval=kw["control_interval"], n_act=env.unwrapped.config.n_act, seed=a.seed,
+               observation_dtype=a.obs_dtype, cases={})
     for name, make, cut in cases:
         t0 = time.time()
         rec = episode(env, make(), a, starts, cut_after=cut, desc=name)

@@ -89,12 +89,16 @@ def test_scheduled_lqg_holds_through_a_ra_step_the_first_design_does_not(ramp, t
 
 @pytest.mark.expensive
 def test_scheduled_lqg_reaches_1e5_in_small_steps_not_in_steps_of_1e4(ramp, tmp_path):
-    """48 actuators, 64 x 33, control time 5e-4, stages of 0.2 diffusion times (about 3
-    minutes, most of it the 24 designs).  Measured (2026-12-24): with steps of 5e3 above 8e4
+    """48 actuators, 64 x 33, control time 5e-4, stages of 0.2 diffusion times (about 4-5
+    minutes, most of it the 35 designs).  Measured (2026-12-24): with steps of 5e3 above 8e4
     the scheduled LQG holds 1e5 (the last stage ends at KE / KE_0 = 2.4e-20, Nu - 1 = 2.0e-15,
     KE decaying at 17.7 per diffusion time); with steps of 1e4 it ends the 9e4 stage at
     KE / KE_0 = 1.1e-7 and loses 1e5 (KE / KE_0 = 54, at the bound), although the 1e5 design
-    is linearly stable at every wavenumber there: the loss is the Ra step's transient."""
+    is linearly stable at every wavenumber there: each larger step leaves a larger uniform
+    transient in the float32 readings, whose rounding the loop amplifies
+    (test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings): on float64 readings
+    the steps of 1e4 hold 1e5 (the last stage ends at KE / KE_0 = 4.0e-36, the 9e4 stage at
+    1.5e-24; about 90 s more)."""
     low = "1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4"
     common = ["--stage-time", "0.2", "--n-act", "48", "--cases", "scheduled"]
     fine = ramp.main(["--ra", low + ",8.5e4,9e4,9.5e4,1e5", *common, "--out", str(tmp_path / "fine")])
@@ -107,6 +111,11 @@ def test_scheduled_lqg_reaches_1e5_in_small_steps_not_in_steps_of_1e4(ramp, tmp_
     assert coarse["held_to"] == 9e4
     assert 1e-8 < coarse["stages"][-2]["ke"] < 1e-4  # held, but grown after the step from 8e4
     assert not coarse["stages"][-1]["held"] and coarse["stages"][-1]["amax"] >= 1.0
+    exact = ramp.main(["--ra", low + ",9e4,1e5", *common, "--obs-dtype", "float64", "--out", str(tmp_path / "f64")])
+    assert exact["observation_dtype"] == "float64"
+    exact = exact["cases"]["scheduled"]
+    assert exact["held_to"] == 1e5 and exact["stages"][-1]["held_map"]
+    assert exact["stages"][-1]["ke"] < 1e-30 and exact["stages"][-2]["ke"] < 1e-20
 
 
 def test_plane_means_removed_change_only_saturated_actions():
@@ -173,3 +182,66 @@ def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
     assert raw["stages"][1]["amax"] >= 1.0 and raw["stages"][2]["ke"] > 1.0
     kept = out["cases"]["local law, first design kept, plane means removed"]
     assert kept["held_to"] == 1.5e4 and kept["stages"][2]["ke"] > 0.1
+
+
+def test_float64_readings_are_the_plants_and_float32_their_rounding():
+    """``observation_dtype``: the same plant under the same actions reads the same values, to
+    float32's rounding; the box carries the type."""
+    envs = [gym.make("RBCSuppress-v0", observation_dtype=d, ra_schedule=((0.004, 1.2e4),)) for d in ("float32", "float64")]
+    assert [e.observation_space.dtype for e in envs] == [np.float32, np.float64]
+    obs = [e.reset(seed=3)[0] for e in envs]
+    rng = np.random.default_rng(0)
+    for _ in range(4):  # across the Ra step at t = 0.004 (two env steps of 2e-3)
+        a = rng.uniform(-1, 1, envs[0].action_space.shape).astype(np.float32)
+        steps = [e.step(a) for e in envs]
+        obs = [s[0] for s in steps]
+    assert [s[4]["Ra"] for s in steps] == [1.2e4, 1.2e4]
+    o32, o64 = obs
+    assert o32.dtype == np.float32 and o64.dtype == np.float64
+    np.testing.assert_array_equal(o32, o64.astype(np.float32))
+    assert np.abs(o64 - o32).max() > 0  # float64 keeps digits that float32 rounds off
+    with pytest.raises(ValueError, match="observation_dtype"):
+        gym.make("RBCSuppress-v0", observation_dtype="float16")
+
+
+@pytest.mark.filterwarnings("ignore:.*too coarse for Ra")  # near conduction only the linear modes matter
+def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings():
+    """Conduction plus small perturbations at Ra 1e5 (48 actuators, 64 x 33, control time 5e-4),
+    held by the scheduled LQG; at t = 0.4 Ra steps to 1.1e5 (the wall temperature difference
+    up 10%), and the designs switch.  Measured (2026-12-24), KE after the step over KE at it
+    (5.5e-21): on float64 readings at most 2.21 (at +0.08), 2.5e-3 at t = 0.8; on float32
+    readings 1.4e13 at its peak: the rounding of readings that now carry the step's uniform
+    transient (some 1e-2 of Delta T) feeds the loop noise of some 1e-9 at every wavenumber.
+    At 1e5 the step itself hardly excites the perturbations, the readings' precision does (at
+    1.2e5 the same step grows them 3.6e5 times on float64 readings too: docs/onset-map.md)."""
+    from flowenvs.controllers import LQGController, ScheduledLQG
+
+    def run(dtype, designs=None):
+        env = gym.make("RBCSuppress-v0", Ra=1e5, nx=64, nz=33, dt=1e-4, control_interval=5, n_act=48, n_obs=48,
+                       initial_state="modes", init_amplitude=1e-8, ra_schedule=((0.4, 1.1e5),), episode_time=0.8,
+                       observation_dtype=dtype)
+        designs = designs or [LQGController.from_env(env, Ra_design=r) for r in (1e5, 1.1e5)]
+        agent = ScheduledLQG(designs, Ra=1e5)
+        obs, info = env.reset(seed=0)
+        agent.reset()
+        t, ke, start, Ra = [], [], True, 1e5
+        while True:
+            act, _ = agent.predict(obs, episode_start=np.array([start]))
+            start = False
+            obs, _, term, trunc, info = env.step(act)
+            if info["Ra"] != Ra:
+                Ra = info["Ra"]
+                agent.set_rayleigh(Ra)
+            t.append(info["time"])
+            ke.append(info["kinetic_energy"])
+            if term or trunc:
+                break
+        t, ke = np.array(t), np.array(ke)
+        i = np.searchsorted(t, 0.4 - 1e-9)
+        return ke[i:] / ke[i], ke[i], designs
+
+    r64, k0, designs = run("float64")
+    r32, k0_32, _ = run("float32", designs)
+    assert k0 < 1e-19 and k0_32 == pytest.approx(k0, rel=0.5)  # the same state before the step, near enough
+    assert r64.max() < 3.0 and r64[-1] < 1e-2
+    assert r32.max() > 1e12

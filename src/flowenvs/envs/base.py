@@ -167,6 +167,12 @@ class _TaskAccessors:
         return self.config.n_steps
 
 
+def _obs_dtype(cfg) -> type:
+    """The observations' numpy type: the config's ``obs_dtype`` where it has one (the
+    convection envs' ``observation_dtype``), float32 otherwise."""
+    return getattr(cfg, "obs_dtype", np.float32)
+
+
 class TaskEnv(_TaskAccessors, gym.Env):
     """A single env over a batched task of one member (see the module docstring)."""
 
@@ -180,7 +186,7 @@ class TaskEnv(_TaskAccessors, gym.Env):
         self._task = self.task_class(cfg, batch=1)
         self.action_space = spaces.Box(-1.0, 1.0, shape=cfg.action_shape, dtype=np.float32)
         b = cfg.observation_bound
-        self.observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=np.float32)
+        self.observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=_obs_dtype(cfg))
         self._needs_reset = True
 
     # ---------------------------------------------------------------- accessors
@@ -229,7 +235,7 @@ class TaskVectorEnv(_TaskAccessors, VectorEnv):
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=cfg.action_shape, dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         b = cfg.observation_bound
-        self.single_observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=np.float32)
+        self.single_observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=_obs_dtype(cfg))
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._autoreset = np.zeros(self.num_envs, dtype=bool)

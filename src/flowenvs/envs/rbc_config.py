@@ -68,6 +68,13 @@ def warn_once(key, message: str, stacklevel: int = 1) -> None:
     warnings.warn(message, ResolutionWarning, stacklevel=stacklevel + 1)
 
 
+OBSERVATION_DTYPES = ("float32", "float64")
+"""Precision of the readings (config field ``observation_dtype``): float32, as RL libraries
+expect, or float64, the plant's own.  float32 keeps about 7 significant digits of each
+reading: where the readings carry a large horizontally uniform part (the conduction transient
+after an ``ra_schedule`` step) its rounding, some 1e-9 of Delta T, acts on a feedback loop as
+sensor noise at every wavenumber (docs/onset-map.md, "From a suppressed state upwards")."""
+
 ACTUATIONS = ("lower", "both")
 """Actuated walls (config field ``actuation``): the lower wall (action ``([n_act,] n_act)``)
 or both (double-plane actuation, action ``(2, [n_act,] n_act)``: lower, upper);
@@ -204,6 +211,7 @@ class RBCSuppressConfig(TaskConfig):
     random_phase: bool = True
     actuator_lag: float = 0.0
     sensor_noise: float = 0.0
+    observation_dtype: str = "float32"
     sensor_height_error: float | tuple = 0.0
     randomize: tuple | dict | None = ()
     plant_kwargs: tuple | dict | None = ()
@@ -271,6 +279,8 @@ class RBCSuppressConfig(TaskConfig):
         set_("ra_schedule", _check_schedule(self.ra_schedule))
         set_("actuator_lag", check_real("actuator_lag", self.actuator_lag, nonneg=True))
         set_("sensor_noise", check_real("sensor_noise", self.sensor_noise, nonneg=True))
+        if self.observation_dtype not in OBSERVATION_DTYPES:
+            raise ValueError(f"observation_dtype must be one of {OBSERVATION_DTYPES}, got {self.observation_dtype!r}")
         set_("sensor_height_error", _check_height_error(self.sensor_height_error, p.sensor_heights))
         rnd = dict(self.randomize)
         if "actuator_lag" in rnd and self.actuator_lag > 0:
@@ -391,6 +401,11 @@ class RBCSuppressConfig(TaskConfig):
     @property
     def observation_shape(self) -> tuple:
         return (len(self.sensor_heights),) + (self.n_obs,) * (self.ndim - 1)
+
+    @property
+    def obs_dtype(self) -> type:
+        """The numpy type of the observations (``observation_dtype``)."""
+        return np.float64 if self.observation_dtype == "float64" else np.float32
 
     @property
     def robust(self) -> bool:

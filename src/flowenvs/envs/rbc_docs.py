@@ -58,7 +58,8 @@ DOC_COMMON = """
 
     ## Observation Space
 
-    ``Box(-b, b, shape={obs_shape}, float32)``: theta (the perturbation of the conduction
+    ``Box(-b, b, shape={obs_shape}, float32)`` (float64 with ``observation_dtype="float64"``):
+    theta (the perturbation of the conduction
     profile T = 1 - z, in units of Delta T) on the sensor planes ``z = sensor_heights``
     (default 0.2, 0.5, 0.8), at ``n_obs`` evenly spaced points per direction{obs_axes}.  The
     values are those of the field's Fourier series truncated to the sensor grid's Nyquist
@@ -194,6 +195,12 @@ DOC_COMMON = """
       is then the rms of the applied theta_w and ``info["command_norm"]`` that of theta_cmd.
     - ``sensor_noise`` (0): std (Delta T) of Gaussian noise added to every reading, drawn
       from the episode's seed (a function of the seed and the step), clipped to the box.
+    - ``observation_dtype`` ("float32"): the readings' precision, "float32" (what RL libraries
+      expect) or "float64" (the plant's).  float32 rounds each reading to about 7 digits:
+      where the readings carry a large horizontally uniform part, as after an
+      ``ra_schedule`` step (the conduction transient, some 1e-2 of Delta T), the rounding
+      (some 1e-9) is sensor noise at every wavenumber to a feedback loop that holds
+      perturbations far below it; linear controllers near conduction at high Ra want float64.
     - ``sensor_height_error`` (0): offsets of the sensor planes from ``sensor_heights``:
       a std (offsets drawn per episode from the seed, Gaussian) or one fixed offset per
       plane.  The realised heights are ``info["sensor_heights"]``.

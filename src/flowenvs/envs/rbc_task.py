@@ -53,7 +53,7 @@ class RBCTask:
         self._setup_start()
         p = self.plant
         self.steps = np.zeros(batch, dtype=int)
-        self.last_obs = np.zeros((batch,) + cfg.observation_shape, dtype=np.float32)
+        self.last_obs = np.zeros((batch,) + cfg.observation_shape, dtype=cfg.obs_dtype)
         self._planes = 2 if cfg.actuation == "both" else 1  # actuated walls (rows of the action)
         lead = 0 if self._planes == 1 else 1
         self._spatial = tuple(range(1 + lead, cfg.ndim + lead))  # horizontal axes of a batched action
@@ -258,7 +258,7 @@ class RBCTask:
             g = np.random.default_rng([int(self._noise_seed[i]), int(self.steps[i])])
             out[i] += self.real_noise[i] * g.standard_normal(obs.shape[1:])
         b = self.config.observation_bound
-        return np.clip(out, -b, b).astype(np.float32)
+        return np.clip(out, -b, b).astype(self.config.obs_dtype)
 
     def restore_member(self, i: int, X, Y) -> None:
         """Put member ``i`` back at a state from :meth:`reset_member` (step count 0; the
@@ -323,15 +323,16 @@ class RBCTask:
 
     # ---------------------------------------------------------------- outputs
     def _read(self) -> np.ndarray:
-        """Noise-free sensor readings (float32), on the realised planes."""
+        """Noise-free sensor readings (``observation_dtype``), on the realised planes."""
+        dtype = self.config.obs_dtype
         with np.errstate(all="ignore"):
             if self._P is None:
-                return self.plant.sensors(self.config.n_obs).astype(np.float32)
+                return self.plant.sensors(self.config.n_obs).astype(dtype)
             p = self.plant
             s = np.einsum("bmn,bpn->bpm", p.X[:, :, p.nz:2 * p.nz], self._P)
             s = s.reshape(s.shape[:2] + p.mode_shape)
             size = (int(self.config.n_obs),) * p.fourier.ndim
-            return p.fourier.values(s, size=size).astype(np.float32)
+            return p.fourier.values(s, size=size).astype(dtype)
 
     def observe(self) -> np.ndarray:
         return self._noisy(self._read())
