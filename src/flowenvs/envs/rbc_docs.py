@@ -201,6 +201,8 @@ DOC_COMMON = """
       ``ra_schedule`` step (the conduction transient, some 1e-2 of Delta T), the rounding
       (some 1e-9) is sensor noise at every wavenumber to a feedback loop that holds
       perturbations far below it; linear controllers near conduction at high Ra want float64.
+      (The multi-agent views, ``flowenvs.envs.multiagent`` and the PettingZoo env, stay
+      float32.)
     - ``sensor_height_error`` (0): offsets of the sensor planes from ``sensor_heights``:
       a std (offsets drawn per episode from the seed, Gaussian) or one fixed offset per
       plane.  The realised heights are ``info["sensor_heights"]``.
