@@ -187,7 +187,8 @@ def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
 def test_float64_readings_are_the_plants_and_float32_their_rounding():
     """``observation_dtype``: the same plant under the same actions reads the same values, to
     float32's rounding; the box carries the type."""
-    envs = [gym.make("RBCSuppress-v0", observation_dtype=d, ra_schedule=((0.004, 1.2e4),)) for d in ("float32", "float64")]
+    envs = [gym.make("RBCSuppress-v0", observation_dtype=d, ra_schedule=((0.004, 1.2e4),))
+            for d in ("float32", "float64")]
     assert [e.observation_space.dtype for e in envs] == [np.float32, np.float64]
     obs = [e.reset(seed=3)[0] for e in envs]
     rng = np.random.default_rng(0)
@@ -242,6 +243,6 @@ def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings():
 
     r64, k0, designs = run("float64")
     r32, k0_32, _ = run("float32", designs)
-    assert k0 < 1e-19 and k0_32 == pytest.approx(k0, rel=0.5)  # the same state before the step, near enough
+    assert k0 < 1e-19 and k0_32 == pytest.approx(k0, rel=1e-3)  # the same state before the step
     assert r64.max() < 3.0 and r64[-1] < 1e-2
     assert r32.max() > 1e12
