@@ -206,7 +206,7 @@ def test_float64_readings_are_the_plants_and_float32_their_rounding():
 
 
 @pytest.mark.filterwarnings("ignore:.*too coarse for Ra")  # near conduction only the linear modes matter
-def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings():
+def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings(ramp):
     """Conduction plus small perturbations at Ra 1e5 (48 actuators, 64 x 33, control time 5e-4),
     held by the scheduled LQG; at t = 0.4 Ra steps to 1.1e5 (the wall temperature difference
     up 10%), and the designs switch.  Measured (2026-12-24), KE after the step over KE at it
@@ -222,22 +222,9 @@ def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings():
                        initial_state="modes", init_amplitude=1e-8, ra_schedule=((0.4, 1.1e5),), episode_time=0.8,
                        observation_dtype=dtype)
         designs = designs or [LQGController.from_env(env, Ra_design=r) for r in (1e5, 1.1e5)]
-        agent = ScheduledLQG(designs, Ra=1e5)
-        obs, info = env.reset(seed=0)
-        agent.reset()
-        t, ke, start, Ra = [], [], True, 1e5
-        while True:
-            act, _ = agent.predict(obs, episode_start=np.array([start]))
-            start = False
-            obs, _, term, trunc, info = env.step(act)
-            if info["Ra"] != Ra:
-                Ra = info["Ra"]
-                agent.set_rayleigh(Ra)
-            t.append(info["time"])
-            ke.append(info["kinetic_energy"])
-            if term or trunc:
-                break
-        t, ke = np.array(t), np.array(ke)
+        rec = ramp.episode(env, ScheduledLQG(designs, Ra=1e5), SimpleNamespace(seed=0), [0.8])  # tells it the Ra step
+        assert rec["Ra"][-1] == 1.1e5
+        t, ke = np.array(rec["t"]), np.array(rec["ke"])
         i = np.searchsorted(t, 0.4 - 1e-9)
         return ke[i:] / ke[i], ke[i], designs
 

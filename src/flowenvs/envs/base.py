@@ -82,6 +82,12 @@ class TaskConfig:
         """Env steps per episode, ``round(episode_time / control_dt)``."""
         return int(round(self.episode_time / self.control_dt))
 
+    @property
+    def obs_dtype(self) -> type:
+        """The numpy type of the observations: float32 (the convection configs' field
+        ``observation_dtype`` can make it float64)."""
+        return np.float32
+
     def as_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
@@ -167,12 +173,6 @@ class _TaskAccessors:
         return self.config.n_steps
 
 
-def _obs_dtype(cfg) -> type:
-    """The observations' numpy type: the config's ``obs_dtype`` where it has one (the
-    convection envs' ``observation_dtype``), float32 otherwise."""
-    return getattr(cfg, "obs_dtype", np.float32)
-
-
 class TaskEnv(_TaskAccessors, gym.Env):
     """A single env over a batched task of one member (see the module docstring)."""
 
@@ -186,7 +186,7 @@ class TaskEnv(_TaskAccessors, gym.Env):
         self._task = self.task_class(cfg, batch=1)
         self.action_space = spaces.Box(-1.0, 1.0, shape=cfg.action_shape, dtype=np.float32)
         b = cfg.observation_bound
-        self.observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=_obs_dtype(cfg))
+        self.observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=cfg.obs_dtype)
         self._needs_reset = True
 
     # ---------------------------------------------------------------- accessors
@@ -235,7 +235,7 @@ class TaskVectorEnv(_TaskAccessors, VectorEnv):
         self.single_action_space = spaces.Box(-1.0, 1.0, shape=cfg.action_shape, dtype=np.float32)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         b = cfg.observation_bound
-        self.single_observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=_obs_dtype(cfg))
+        self.single_observation_space = spaces.Box(-b, b, shape=cfg.observation_shape, dtype=cfg.obs_dtype)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
