@@ -61,7 +61,12 @@ docs/onset-map.md).  ``--obs-dtype float64`` gives the controllers float64 readi
 ``observation_dtype``): after a Ra step the readings carry the uniform conduction transient,
 and its rounding to float32 (some 1e-9 of Delta T) is noise that the loop at high Ra
 amplifies; on float64 readings the steps of 1e4 hold 1e5, which on float32 ones need steps of
-at most 6% above 8e4 (docs/onset-map.md, "Reaching 1e5 and beyond").
+at most 6% above 8e4 (docs/onset-map.md, "Reaching 1e5 and beyond").  ``--sensor-heights``
+sets the sensor planes (default the env's 0.2, 0.5, 0.8): above about 1.2e5 the loop on three
+planes tolerates a plant Ra only a fraction of a percent off its design, so the transient mean
+profile after each step throws it off; five planes (0.1, 0.3, ..., 0.9) widen that margin
+10-50 times and take the ramp to 3.7e5, where k = 24, beyond 48 actuators, turns unstable
+(docs/onset-map.md, "What stops the ramp").
 
 Writes ``schedule_ramp.json`` and ``schedule_ramp.png`` (KE / KE_0 and |Nu - 1| against
 time, the stages marked) into ``--out`` (default results/rbc/schedule_ramp) and prints a
@@ -74,6 +79,8 @@ markdown table.  Results and cost: docs/onset-map.md ("From a suppressed state u
         --stage-time 0.2 --n-act 48 --cases scheduled                          # held to 1e5
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5 \
         --stage-time 0.2 --n-act 48 --cases scheduled --obs-dtype float64      # held to 1e5
+    python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5,1.1e5,1.21e5,...,5.09e5 \
+        --stage-time 0.2 --n-act 48 --cases scheduled --sensor-heights 0.1,0.3,0.5,0.7,0.9   # steps of 10%: 2.15e5
     python scripts/rbc_schedule_ramp.py --ra 1e4,1.5e4,2e4 --dt 4e-4 --cases local   # the local law: 2e4
 """
 
@@ -111,6 +118,8 @@ def parse(argv=None):
                     help="grid, step and control interval of the last Ra's preset (overrides the three above)")
     ap.add_argument("--n-act", type=int, default=None, help="actuator and sensor points (default: the env's)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sensor-heights", default=None, metavar="Z1,Z2,...",
+                    help="the sensor planes' heights (default: the env's 0.2,0.5,0.8)")
     ap.add_argument("--obs-dtype", default="float32", choices=("float32", "float64"),
                     help="the readings' precision (the env's observation_dtype; default float32)")
     ap.add_argument("--cases", default="lqg",
@@ -140,6 +149,13 @@ def parse(argv=None):
         ap.error(f"--ra needs at least two increasing positive values, got {a.ra!r}")
     if min(a.first_stage_time, a.stage_time, a.hold_time) <= 0:
         ap.error("stage times must be positive")
+    if a.sensor_heights is not None:
+        try:
+            a.heights = tuple(float(s) for s in a.sensor_heights.split(",") if s.strip())
+        except ValueError:
+            ap.error(f"--sensor-heights must be comma-separated numbers, got {a.sensor_heights!r}")
+        if not a.heights or any(not 0.0 < z < 1.0 for z in a.heights):
+            ap.error(f"--sensor-heights must lie strictly between the walls (0 < z < 1), got {a.sensor_heights!r}")
     if not a.preset:
         try:
             a.nx, a.nz = (int(s) for s in a.grid.lower().split("x"))
@@ -163,6 +179,8 @@ def make_env(a):
         kw.update(n_act=a.n_act, n_obs=a.n_act)
     if a.obs_dtype != "float32":
         kw.update(observation_dtype=a.obs_dtype)
+    if a.sensor_heights is not None:
+        kw.update(sensor_heights=a.heights)
     starts = np.cumsum([a.first_stage_time] + [a.stage_time] * (len(a.ras) - 2) + [a.hold_time])
     sched = tuple((float(t), float(r)) for t, r in zip(starts[:-1], a.ras[1:]))
     env = gym.make("RBCSuppress-v0", Ra=a.ras[0], initial_state="rolls", ra_schedule=sched,
@@ -285,12 +303,13 @@ def main(argv=None):
     a = parse(argv)
     env, kw, starts = make_env(a)
     print(f"grid {kw['nx']} x {kw['nz']}, dt {kw['dt']:g}, control interval {kw['control_interval']}, "
-          f"n_act {env.unwrapped.config.n_act}, {a.obs_dtype} readings; "
+          f"n_act {env.unwrapped.config.n_act}, sensor planes {env.unwrapped.config.sensor_heights}, "
+          f"{a.obs_dtype} readings; "
           f"stages {a.ras} ending at t = {np.round(starts, 4).tolist()}")
     cases = build_cases(a, env, starts)
     out = dict(ra=a.ras, starts=starts.tolist(), grid=[kw["nx"], kw["nz"]], dt=kw["dt"],
                control_interval=kw["control_interval"], n_act=env.unwrapped.config.n_act, seed=a.seed,
-               observation_dtype=a.obs_dtype, cases={})
+               observation_dtype=a.obs_dtype, sensor_heights=list(env.unwrapped.config.sensor_heights), cases={})
     for name, make, cut in cases:
         t0 = time.time()
         rec = episode(env, make(), a, starts, cut_after=cut, desc=name)

@@ -62,7 +62,8 @@ def test_last_stage_growth_is_the_rate_of_ke(ramp, sigma, grows):
 
 
 @pytest.mark.parametrize("argv", [["--ra", "2e4,1e4"], ["--ra", "1e4"], ["--ra", "1e4,x"], ["--grid", "64"],
-                                  ["--stage-time", "0"], ["--cases", "nope"]])
+                                  ["--stage-time", "0"], ["--cases", "nope"], ["--sensor-heights", "0.2,x"],
+                                  ["--sensor-heights", "0,0.5"], ["--sensor-heights", ","]])
 def test_bad_arguments(ramp, argv):
     with pytest.raises(SystemExit):
         ramp.parse(argv)
@@ -233,3 +234,58 @@ def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings(ramp):
     assert k0 < 1e-19 and k0_32 == pytest.approx(k0, rel=1e-3)  # the same state before the step
     assert r64.max() < 3.0 and r64[-1] < 1e-2
     assert r32.max() > 1e12
+
+
+FIVE_PLANES = (0.1, 0.3, 0.5, 0.7, 0.9)
+
+
+def test_the_ramp_lqgs_ra_margin_is_set_by_its_sensor_planes():
+    """The loop of the ramp's LQG design (64 x 33 model: nz 33, dt 1e-4, 5 solver steps per
+    control step) at k = 9, Ra 1.6e5, on plants of another Ra: the interval of plant Ra / design
+    Ra over which it stays stable (``robustness.mismatch_limit``).  Measured (2026-12-24):
+    0.9984-1.0024 with the default planes (0.2, 0.5, 0.8), whatever the weights (gamma 0.01-10,
+    beta 10-1e5, decay rate 0 or 20: at most 0.9979-1.0030), the control time (1e-4 to 5e-4)
+    or nz (49); 0.8604-1.0618 with five planes (0.1, 0.3, ..., 0.9).  A loop that tolerates a
+    Ra only 0.2% off its design is one that a Ra step's transient mean profile (its thermal
+    layer) also throws off: where the ramp stops with three planes (docs/onset-map.md)."""
+    from flowenvs import robustness as R
+
+    Ra, k = 1.6e5, 9
+
+    def margin(hs):
+        d = R.Design(nz=33, dt=1e-4, control_interval=5, sensor_heights=hs)
+        up = R.mismatch_limit(k, "Ra_plant", Ra * 1.0001, Ra * 3, Ra=Ra, design=d, num=30) / Ra
+        lo = R.mismatch_limit(k, "Ra_plant", Ra * 0.9999, Ra / 3, Ra=Ra, design=d, num=30) / Ra
+        return lo, up, (R.closed_loop_growth_rate(k, Ra=Ra, design=d, Ra_plant=Ra * 1.01),
+                        R.closed_loop_growth_rate(k, Ra=Ra, design=d, Ra_plant=Ra * 0.99))
+
+    lo3, up3, off3 = margin((0.2, 0.5, 0.8))
+    lo5, up5, off5 = margin(FIVE_PLANES)
+    assert 0.998 < lo3 < 0.999 and 1.002 < up3 < 1.003
+    assert 0.85 < lo5 < 0.87 and 1.06 < up5 < 1.07
+    assert min(off3) > 0 and max(off5) < 0  # 1% off the design's Ra: unstable on three planes, stable on five
+
+
+@pytest.mark.expensive
+@pytest.mark.filterwarnings("ignore:.*too coarse for Ra")  # near conduction only the linear modes matter
+def test_five_sensor_planes_hold_a_ra_step_that_three_do_not(ramp):
+    """The setting of test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings one
+    step higher, 1.2e5 -> 1.32e5 at t = 0.4, float64 readings (about 30 s).  Measured
+    (2026-12-24), KE after the step over KE at it: on the default planes it grows to 3.6e5
+    (still growing at t = 0.8); on five planes (0.1, ..., 0.9) it never exceeds its value at
+    the step and ends at 4.8e-10 of it (four planes 0.2, 0.4, 0.6, 0.8: 4.2e-10)."""
+    from flowenvs.controllers import LQGController, ScheduledLQG
+
+    def run(hs):
+        env = gym.make("RBCSuppress-v0", Ra=1.2e5, nx=64, nz=33, dt=1e-4, control_interval=5, n_act=48,
+                       n_obs=48, initial_state="modes", init_amplitude=1e-8, ra_schedule=((0.4, 1.32e5),),
+                       episode_time=0.8, observation_dtype="float64", sensor_heights=hs)
+        designs = [LQGController.from_env(env, Ra_design=r) for r in (1.2e5, 1.32e5)]
+        rec = ramp.episode(env, ScheduledLQG(designs, Ra=1.2e5), SimpleNamespace(seed=0), [0.8])
+        t, ke = np.array(rec["t"]), np.array(rec["ke"])
+        i = np.searchsorted(t, 0.4 - 1e-9)
+        return ke[i:] / ke[i]
+
+    three, five = run((0.2, 0.5, 0.8)), run(FIVE_PLANES)
+    assert three[-1] > 1e5
+    assert five.max() <= 1.0 + 1e-9 and five[-1] < 1e-8

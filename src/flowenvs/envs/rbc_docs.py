@@ -163,7 +163,10 @@ DOC_COMMON = """
       the spin-up of the developed start (``initial_state="developed"``).
     - ``theta_max`` (1.5): theta_c for an action of +-1 (units of Delta T).
     - ``n_act`` ({n_def}), ``n_obs`` ({n_def}): actuator and sensor points per direction (even, >= 4).
-    - ``sensor_heights`` ((0.2, 0.5, 0.8)): sensor planes, each in (0, 1).
+    - ``sensor_heights`` ((0.2, 0.5, 0.8)): sensor planes, each in (0, 1).  At high Ra the
+      planes set how robust an LQG is to a plant off its design Ra: at 1.6e5 the loop on
+      the default planes tolerates 0.2%, on five (0.1, 0.3, ..., 0.9) 6-14%
+      (docs/onset-map.md, "What stops the ramp").
     - ``control_penalty`` (1e-2): lambda in the reward.
     - ``noise`` (1e-6): std of the initial theta noise at each interior node.
     - ``zero_mean_action`` (True): remove the horizontal mean of theta_c.
