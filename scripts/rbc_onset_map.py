@@ -50,7 +50,7 @@ Usage::
 
     python scripts/rbc_onset_map.py [--3d] [--quick] [--ra 1e4,2e4,...] [--grid 64x33 --dt 1e-4]
         [--episode-time T] [--gains 0.5,1,2,4] [--learners] [--model PATH ...] [--only TEXT ...]
-        [--out results/rbc/onset_map]
+        [--n-act N] [--sensor-heights Z1,Z2,...] [--out results/rbc/onset_map]
     python scripts/rbc_onset_map.py --from-json OUT/onset_map.json --out OUT   # tables, figure again
 
 ``--quick``: 2D: Ra 1e4, 2e4, 3e4 on 64 x 33 with dt 5e-5 and control interval 20
@@ -268,6 +268,10 @@ def parse(argv=None):
                     help="run only the controllers whose name contains TEXT (case-insensitive; repeatable), "
                          "e.g. --only 'local law' --only ars")
     ap.add_argument("--no-linear", action="store_true", help="skip the linear stability picture per Ra")
+    ap.add_argument("--n-act", type=int, default=None,
+                    help="actuator and sensor points per direction (default: the env's, 32 in 2D)")
+    ap.add_argument("--sensor-heights", default=None, metavar="Z1,Z2,...",
+                    help="the sensor planes' heights (default: the env's 0.2,0.5,0.8)")
     ap.add_argument("--seed", type=int, default=0, help="reset seed of every episode")
     ap.add_argument("--start", default=None, choices=["rolls", "developed", "modes"],
                     help="initial state for every Ra (default each Ra's env default)")
@@ -289,6 +293,15 @@ def parse(argv=None):
         a.control_interval = a.control_interval or 20
         a.episode_time = a.episode_time or 0.3
         a.gains = "1,2,4"
+    if a.sensor_heights is not None:
+        try:
+            a.heights = tuple(float(z) for z in a.sensor_heights.split(",") if z.strip())
+        except ValueError:
+            ap.error(f"--sensor-heights must be comma-separated numbers, got {a.sensor_heights!r}")
+        if not a.heights or any(not 0.0 < z < 1.0 for z in a.heights):
+            ap.error(f"--sensor-heights must lie strictly between the walls (0 < z < 1), got {a.sensor_heights!r}")
+    if a.n_act is not None and a.n_act < 2:
+        ap.error(f"--n-act must be at least 2, got {a.n_act}")
     a.ra = a.ra or DEFAULT_RA[a.env]
     a.out = a.out or DEFAULT_OUT[a.env]
     a.gains = [float(g) for g in a.gains.split(",")]
@@ -304,7 +317,8 @@ def env_kwargs(a):
             raise SystemExit(f"--grid for {a.env} is {'x'.join(k.upper() for k in keys)}, got {a.grid!r}")
         kw.update(zip(keys, n))
     for k, v in (("dt", a.dt), ("control_interval", a.control_interval), ("episode_time", a.episode_time),
-                 ("initial_state", a.start), ("init_amplitude", a.init_amplitude)):
+                 ("initial_state", a.start), ("init_amplitude", a.init_amplitude), ("n_act", a.n_act),
+                 ("n_obs", a.n_act), ("sensor_heights", getattr(a, "heights", None))):
         if v is not None:
             kw[k] = v
     return kw
@@ -399,7 +413,9 @@ def tables(results, lin, a):
     names = list(dict.fromkeys(r["controller"] for r in results))
     ras = list(dict.fromkeys(r["Ra"] for r in results))
     cell = {(r["controller"], r["Ra"]): r for r in results}
-    lines = [f"{a.env}, start {results[0]['start'] if results else '-'}: final / time-mean Nu - 1 "
+    setup = "".join(f", {what}" for what, v in ((f"{a.n_act} actuator and sensor points", a.n_act),
+                                                (f"sensor planes {a.sensor_heights}", a.sensor_heights)) if v is not None)
+    lines = [f"{a.env}{setup}, start {results[0]['start'] if results else '-'}: final / time-mean Nu - 1 "
              "(bold: held, below 1e-3 and not growing at the end; else the Nu reduction %, against the start, "
              "or against zero control where the start is conduction, or the late growth rate where it grows)", "",
              "| controller | " + " | ".join(f"{R:g}" for R in ras) + " | largest Ra held |",
@@ -463,8 +479,8 @@ def main(argv=None):
     if a.from_json:
         old = json.loads(Path(a.from_json).read_text())
         results, lin = old["results"], old.get("linear", {})
-        for k in ("env", "gains"):
-            setattr(a, k, old["args"][k])
+        for k in ("env", "gains", "n_act", "sensor_heights"):
+            setattr(a, k, old["args"].get(k))
         wall = sum(r.get("wall_family_s", r["wall_s"]) + r.get("build_s", 0.0) for r in results)
         total = f"Episodes and designs {wall:.0f} s wall (from {a.from_json})."
     else:

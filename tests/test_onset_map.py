@@ -178,3 +178,17 @@ def test_lqg_weights_scan_records_the_demand(tmp_path):
     # both beyond the bound from the first step, the least-effort design less so (3.82, 2.15)
     assert package["demand_first"] > least["demand_first"] > 1.0
     assert abs(package["demand_first"] / 3.82 - 1) < 0.01 and abs(least["demand_first"] / 2.146 - 1) < 0.01
+
+
+def test_actuator_count_and_sensor_planes_reach_the_env():
+    """``--n-act`` sets the actuator and sensor points, ``--sensor-heights`` the planes; bad values
+    are argument errors."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    kw = onset.env_kwargs(onset.parse(["--ra", "1e5", "--n-act", "48", "--sensor-heights", "0.1,0.3,0.5,0.7,0.9"]))
+    assert kw["n_act"] == kw["n_obs"] == 48 and kw["sensor_heights"] == (0.1, 0.3, 0.5, 0.7, 0.9)
+    cfg = gym.make("RBCSuppress-v0", Ra=1e4, **kw).unwrapped.config
+    assert cfg.observation_shape == (5, 48) and cfg.action_shape == (48,)
+    assert "sensor_heights" not in onset.env_kwargs(onset.parse([]))
+    for argv in (["--sensor-heights", "0.2,1.0"], ["--sensor-heights", "a"], ["--n-act", "1"]):
+        with pytest.raises(SystemExit):
+            onset.parse(argv)
