@@ -79,6 +79,7 @@ import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
 import flowenvs  # noqa: E402,F401
+from flowenvs.agents import parse_heights  # noqa: E402
 
 HELD = 1e-3  # final Nu - 1 below it (and not growing, not diverged): conduction held
 FLOOR = 1e-10  # final Nu - 1 below it: conduction to round-off, no growth rate fitted
@@ -270,7 +271,7 @@ def parse(argv=None):
     ap.add_argument("--no-linear", action="store_true", help="skip the linear stability picture per Ra")
     ap.add_argument("--n-act", type=int, default=None,
                     help="actuator and sensor points per direction (default: the env's, 32 in 2D)")
-    ap.add_argument("--sensor-heights", default=None, metavar="Z1,Z2,...",
+    ap.add_argument("--sensor-heights", type=parse_heights, default=None, metavar="Z1,Z2,...",
                     help="the sensor planes' heights (default: the env's 0.2,0.5,0.8)")
     ap.add_argument("--seed", type=int, default=0, help="reset seed of every episode")
     ap.add_argument("--start", default=None, choices=["rolls", "developed", "modes"],
@@ -293,13 +294,6 @@ def parse(argv=None):
         a.control_interval = a.control_interval or 20
         a.episode_time = a.episode_time or 0.3
         a.gains = "1,2,4"
-    if a.sensor_heights is not None:
-        try:
-            a.heights = tuple(float(z) for z in a.sensor_heights.split(",") if z.strip())
-        except ValueError:
-            ap.error(f"--sensor-heights must be comma-separated numbers, got {a.sensor_heights!r}")
-        if not a.heights or any(not 0.0 < z < 1.0 for z in a.heights):
-            ap.error(f"--sensor-heights must lie strictly between the walls (0 < z < 1), got {a.sensor_heights!r}")
     if a.n_act is not None and a.n_act < 2:
         ap.error(f"--n-act must be at least 2, got {a.n_act}")
     a.ra = a.ra or DEFAULT_RA[a.env]
@@ -318,7 +312,7 @@ def env_kwargs(a):
         kw.update(zip(keys, n))
     for k, v in (("dt", a.dt), ("control_interval", a.control_interval), ("episode_time", a.episode_time),
                  ("initial_state", a.start), ("init_amplitude", a.init_amplitude), ("n_act", a.n_act),
-                 ("n_obs", a.n_act), ("sensor_heights", getattr(a, "heights", None))):
+                 ("n_obs", a.n_act), ("sensor_heights", a.sensor_heights)):
         if v is not None:
             kw[k] = v
     return kw
@@ -413,8 +407,9 @@ def tables(results, lin, a):
     names = list(dict.fromkeys(r["controller"] for r in results))
     ras = list(dict.fromkeys(r["Ra"] for r in results))
     cell = {(r["controller"], r["Ra"]): r for r in results}
-    setup = "".join(f", {what}" for what, v in ((f"{a.n_act} actuator and sensor points", a.n_act),
-                                                (f"sensor planes {a.sensor_heights}", a.sensor_heights)) if v is not None)
+    setup = "" if a.n_act is None else f", {a.n_act} actuator and sensor points"
+    if a.sensor_heights is not None:
+        setup += ", sensor planes " + ", ".join(f"{z:g}" for z in a.sensor_heights)
     lines = [f"{a.env}{setup}, start {results[0]['start'] if results else '-'}: final / time-mean Nu - 1 "
              "(bold: held, below 1e-3 and not growing at the end; else the Nu reduction %, against the start, "
              "or against zero control where the start is conduction, or the late growth rate where it grows)", "",

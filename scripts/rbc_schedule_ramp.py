@@ -104,6 +104,8 @@ KE_HELD = 1e-4
 
 
 def parse(argv=None):
+    from flowenvs.agents import parse_heights
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--ra", default="1e4,1.5e4,2e4,3e4,5e4,7e4", help="comma-separated increasing Ra of the stages")
     ap.add_argument("--first-stage-time", type=float, default=0.6,
@@ -118,7 +120,7 @@ def parse(argv=None):
                     help="grid, step and control interval of the last Ra's preset (overrides the three above)")
     ap.add_argument("--n-act", type=int, default=None, help="actuator and sensor points (default: the env's)")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--sensor-heights", default=None, metavar="Z1,Z2,...",
+    ap.add_argument("--sensor-heights", type=parse_heights, default=None, metavar="Z1,Z2,...",
                     help="the sensor planes' heights (default: the env's 0.2,0.5,0.8)")
     ap.add_argument("--obs-dtype", default="float32", choices=("float32", "float64"),
                     help="the readings' precision (the env's observation_dtype; default float32)")
@@ -149,13 +151,6 @@ def parse(argv=None):
         ap.error(f"--ra needs at least two increasing positive values, got {a.ra!r}")
     if min(a.first_stage_time, a.stage_time, a.hold_time) <= 0:
         ap.error("stage times must be positive")
-    if a.sensor_heights is not None:
-        try:
-            a.heights = tuple(float(s) for s in a.sensor_heights.split(",") if s.strip())
-        except ValueError:
-            ap.error(f"--sensor-heights must be comma-separated numbers, got {a.sensor_heights!r}")
-        if not a.heights or any(not 0.0 < z < 1.0 for z in a.heights):
-            ap.error(f"--sensor-heights must lie strictly between the walls (0 < z < 1), got {a.sensor_heights!r}")
     if not a.preset:
         try:
             a.nx, a.nz = (int(s) for s in a.grid.lower().split("x"))
@@ -180,7 +175,7 @@ def make_env(a):
     if a.obs_dtype != "float32":
         kw.update(observation_dtype=a.obs_dtype)
     if a.sensor_heights is not None:
-        kw.update(sensor_heights=a.heights)
+        kw.update(sensor_heights=a.sensor_heights)
     starts = np.cumsum([a.first_stage_time] + [a.stage_time] * (len(a.ras) - 2) + [a.hold_time])
     sched = tuple((float(t), float(r)) for t, r in zip(starts[:-1], a.ras[1:]))
     env = gym.make("RBCSuppress-v0", Ra=a.ras[0], initial_state="rolls", ra_schedule=sched,

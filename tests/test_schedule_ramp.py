@@ -63,7 +63,7 @@ def test_last_stage_growth_is_the_rate_of_ke(ramp, sigma, grows):
 
 @pytest.mark.parametrize("argv", [["--ra", "2e4,1e4"], ["--ra", "1e4"], ["--ra", "1e4,x"], ["--grid", "64"],
                                   ["--stage-time", "0"], ["--cases", "nope"], ["--sensor-heights", "0.2,x"],
-                                  ["--sensor-heights", "0,0.5"], ["--sensor-heights", ","]])
+                                  ["--sensor-heights", "0,0.5"], ["--sensor-heights", ","], ["--sensor-heights", ""]])
 def test_bad_arguments(ramp, argv):
     with pytest.raises(SystemExit):
         ramp.parse(argv)
@@ -289,3 +289,21 @@ def test_five_sensor_planes_hold_a_ra_step_that_three_do_not(ramp):
     three, five = run((0.2, 0.5, 0.8)), run(FIVE_PLANES)
     assert three[-1] > 1e5
     assert five.max() <= 1.0 + 1e-9 and five[-1] < 1e-8
+
+
+@pytest.mark.expensive
+@pytest.mark.filterwarnings("ignore:.*too coarse for Ra")
+def test_five_sensor_planes_take_the_ramp_past_where_three_lose_it(ramp, tmp_path):
+    """From the rolls at 1e4 to 1e5, then steps of 10% every 0.2 diffusion times to 1.77e5
+    (48 actuators, 64 x 33, control time 5e-4, float64 readings; about 5 minutes, most of it
+    the 2 x 17 designs).  Measured (2026-12-24, the list continued to 5.09e5): on the env's three
+    planes the ramp holds 1.21e5 and loses 1.33e5; on five (0.1, 0.3, ..., 0.9) it holds to
+    2.61e5, the 1.77e5 stage ending at KE / KE_0 = 5.3e-30."""
+    ras = "1e4,1.5e4,2e4,3e4,4e4,5e4,6e4,7e4,8e4,9e4,1e5,1.1e5,1.21e5,1.33e5,1.46e5,1.61e5,1.77e5"
+    common = ["--ra", ras, "--stage-time", "0.2", "--n-act", "48", "--cases", "scheduled", "--obs-dtype", "float64"]
+    three = ramp.main([*common, "--out", str(tmp_path / "three")])["cases"]["scheduled"]
+    five = ramp.main([*common, "--sensor-heights", ",".join(map(str, FIVE_PLANES)), "--out", str(tmp_path / "five")])
+    assert five["sensor_heights"] == list(FIVE_PLANES)
+    five = five["cases"]["scheduled"]
+    assert three["held_to"] == 1.21e5
+    assert five["held_to"] == 1.77e5 and five["stages"][-1]["held_map"] and five["stages"][-1]["ke"] < 1e-25

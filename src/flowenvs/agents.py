@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-__all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs", "parse_gains", "add_agent_options"]
+__all__ = ["AGENTS", "CHANNEL_ONLY", "DEFAULT_OPTIONS", "make_agent", "parse_value", "parse_kwargs", "parse_gains", "parse_heights",
+           "add_agent_options"]
 
 DEFAULT_OPTIONS = SimpleNamespace(gain=3.0, z_s=0.5, gains=None, lqg_order=8, opposition_gain=1.0)
 """Agent options and their defaults: the proportional gain K and sensor plane (or ``gains``,
@@ -142,6 +143,14 @@ def parse_gains(text: str) -> tuple:
         return tuple(float(v) for v in text.split(","))
     except ValueError:
         raise ValueError(f"expected comma-separated numbers, got {text!r}") from None
+
+
+def parse_heights(text: str) -> tuple:
+    """``"0.1,0.5,0.9"`` -> ``(0.1, 0.5, 0.9)``: sensor-plane heights, each strictly between the
+    walls (the scripts' ``--sensor-heights``); a ``ValueError`` otherwise."""
+    from .linear._checks import check_heights
+
+    return check_heights(parse_gains(text))
 
 
 def add_agent_options(parser) -> None:
