@@ -295,7 +295,7 @@ def test_five_sensor_planes_hold_a_ra_step_that_three_do_not(ramp):
 @pytest.mark.filterwarnings("ignore:.*too coarse for Ra")
 def test_five_sensor_planes_take_the_ramp_past_where_three_lose_it(ramp, tmp_path):
     """From the rolls at 1e4 to 1e5, then steps of 10% every 0.2 diffusion times to 1.77e5
-    (48 actuators, 64 x 33, control time 5e-4, float64 readings; about 5 minutes, most of it
+    (48 actuators, 64 x 33, control time 5e-4, float64 readings; about 4 minutes, most of it
     the 2 x 17 designs).  Measured (2026-12-24, the list continued to 5.09e5): on the env's three
     planes the ramp holds 1.21e5 and loses 1.33e5; on five (0.1, 0.3, ..., 0.9) it holds to
     2.61e5, the 1.77e5 stage ending at KE / KE_0 = 5.3e-30."""
