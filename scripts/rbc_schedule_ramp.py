@@ -65,7 +65,7 @@ at most 6% above 8e4 (docs/onset-map.md, "Reaching 1e5 and beyond").  ``--sensor
 sets the sensor planes (default the env's 0.2, 0.5, 0.8): above about 1.2e5 the loop on three
 planes tolerates a plant Ra only a fraction of a percent off its design, so the transient mean
 profile after each step throws it off; five planes (0.1, 0.3, ..., 0.9) widen that margin
-10-50 times and take the ramp to 3.7e5, where k = 24, beyond 48 actuators, turns unstable
+35-80 times and take the ramp to 3.7e5, where k = 24, beyond 48 actuators, turns unstable
 (with 64 actuators to 5.2e5; docs/onset-map.md, "What stops the ramp").
 
 Writes ``schedule_ramp.json`` and ``schedule_ramp.png`` (KE / KE_0 and |Nu - 1| against
