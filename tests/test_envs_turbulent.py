@@ -377,6 +377,17 @@ def test_kw_none():
                                                                            "n_obs": 8}
 
 
+def test_kw_comma_separated_numbers_are_a_tuple():
+    """``--kw sensor_heights=0.1,0.5,0.9`` gives the env a tuple (mixed text stays a string)."""
+    from flowenvs.agents import parse_kwargs, parse_value
+
+    kw = parse_kwargs(["sensor_heights=0.1,0.3,0.5,0.7,0.9", "grid=64, 33"])
+    assert kw == {"sensor_heights": (0.1, 0.3, 0.5, 0.7, 0.9), "grid": (64, 33)}
+    assert parse_value("1,a") == "1,a" and parse_value("True,1") == "True,1"
+    env = gym.make("RBCSuppress-v0", **parse_kwargs(["sensor_heights=0.1,0.3,0.5,0.7,0.9"]))
+    assert env.observation_space.shape == (5, 32)
+
+
 def test_travelling_wave_fits_the_box():
     env = env_()
     tw = make_agent("travelling_wave", env)

@@ -103,6 +103,8 @@ def test_bad_input():
         R.closed_loop_growth_rate(K, Ra=RA, Ra_plant=-1.0)
     with pytest.raises(ValueError, match="sensor_heights"):
         R.closed_loop_growth_rate(K, Ra=RA, sensor_heights=(0.2, 0.5))
+    with pytest.raises(ValueError, match="sequence of heights in \\(0, 1\\), got 'abc'"):
+        R.closed_loop_growth_rate(K, Ra=RA, sensor_heights="abc")
     with pytest.raises(ValueError, match="design"):
         R.closed_loop_growth_rate(K, Ra=RA, design={"nz": 17})
     with pytest.raises(ValueError, match="parameter"):

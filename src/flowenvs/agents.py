@@ -124,12 +124,17 @@ def make_agent(name: str, env, options=None):
 
 
 def parse_value(v: str):
-    """A command-line value: int, then float, then ``True``/``False``, ``None``, else the string."""
+    """A command-line value: int, then float, then ``True``/``False``, ``None``, a tuple of
+    numbers for comma-separated numbers (``sensor_heights=0.1,0.5,0.9``), else the string."""
     for cast in (int, float):
         try:
             return cast(v)
         except ValueError:
             pass
+    if "," in v:
+        items = [parse_value(x.strip()) for x in v.split(",")]
+        if all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in items):
+            return tuple(items)
     if v in ("True", "False"):
         return v == "True"
     if v == "None":  # e.g. plane_y_plus=None

@@ -72,11 +72,14 @@ class RBCParams:
         c.fourier_sizes("nx", "ny")
         c.chebyshev_nodes("nz", 9)
         c.scheme()
-        hs = np.atleast_1d(np.asarray(self.sensor_heights, dtype=float))
-        if hs.ndim != 1 or hs.size == 0:
-            bad("sensor_heights must be a non-empty sequence of heights")
+        try:
+            hs = np.atleast_1d(np.asarray(self.sensor_heights, dtype=float))
+        except (TypeError, ValueError):
+            hs = None
+        if hs is None or hs.ndim != 1 or hs.size == 0:
+            bad(f"sensor_heights must be a non-empty sequence of heights, got {self.sensor_heights!r}")
         if np.any(~np.isfinite(hs)) or np.any(hs <= 0) or np.any(hs >= 1):
-            bad(f"sensor heights must lie strictly inside (0, 1), got {tuple(hs)}")
+            bad(f"sensor heights must lie strictly inside (0, 1), got {tuple(float(h) for h in hs)}")
         object.__setattr__(self, "sensor_heights", tuple(float(h) for h in hs))
         if self.dealias < 1:
             bad(f"dealias must be >= 1, got {self.dealias}")
