@@ -176,7 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--agent", action="append", help="agent name (repeatable); default zero and proportional")
     r.add_argument("--seed", type=int, action="append", help="seed (repeatable); default 0")
     add_agent_options(r)
-    r.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
+    r.add_argument("--kw", action="append", metavar="KEY=VALUE",
+                   help="env keyword argument (repeatable; numbers, True/False, None, comma-separated numbers as a tuple)")
     r.add_argument("--out", default="results/run", help="output folder (default results/run)")
     r.add_argument("--quiet", action="store_true", help="no progress bars")
     from .benchmark import add_parser as _add_benchmark
