@@ -250,20 +250,34 @@ def test_the_ramp_lqgs_ra_margin_is_set_by_its_sensor_planes():
     layer) also throws off: where the ramp stops with three planes (docs/onset-map.md)."""
     from flowenvs import robustness as R
 
+    margins = load_script("scripts/rbc_ra_margin.py")
     Ra, k = 1.6e5, 9
 
-    def margin(hs):
+    def off(hs):  # the loop's rate on plants 1% above and below the design Ra
         d = R.Design(nz=33, dt=1e-4, control_interval=5, sensor_heights=hs)
-        up = R.mismatch_limit(k, "Ra_plant", Ra * 1.0001, Ra * 3, Ra=Ra, design=d, num=30) / Ra
-        lo = R.mismatch_limit(k, "Ra_plant", Ra * 0.9999, Ra / 3, Ra=Ra, design=d, num=30) / Ra
-        return lo, up, (R.closed_loop_growth_rate(k, Ra=Ra, design=d, Ra_plant=Ra * 1.01),
-                        R.closed_loop_growth_rate(k, Ra=Ra, design=d, Ra_plant=Ra * 0.99))
+        return [R.closed_loop_growth_rate(k, Ra=Ra, design=d, Ra_plant=Ra * f) for f in (1.01, 0.99)]
 
-    lo3, up3, off3 = margin((0.2, 0.5, 0.8))
-    lo5, up5, off5 = margin(FIVE_PLANES)
+    lo3, up3 = margins.margin(k, Ra, (0.2, 0.5, 0.8))
+    lo5, up5 = margins.margin(k, Ra, FIVE_PLANES)
     assert 0.998 < lo3 < 0.999 and 1.002 < up3 < 1.003
     assert 0.85 < lo5 < 0.87 and 1.06 < up5 < 1.07
-    assert min(off3) > 0 and max(off5) < 0  # 1% off the design's Ra: unstable on three planes, stable on five
+    assert min(off((0.2, 0.5, 0.8))) > 0 and max(off(FIVE_PLANES)) < 0  # unstable on three planes, stable on five
+
+
+def test_ra_margin_script_writes_the_narrowest_interval(tmp_path):
+    """``scripts/rbc_ra_margin.py`` at one Ra on two wavenumbers: the narrowest interval is the
+    largest lower and the smallest upper end over k, and a loop stable down to a third of the
+    design Ra reads "below 1/3" (at 1e5 on five planes, k = 20: stable from below 1/3 to 1.7365)."""
+    margins = load_script("scripts/rbc_ra_margin.py")
+    out = margins.main(["--ra", "1e5", "--k", "9,20", "--planes", "0.1,0.3,0.5,0.7,0.9", "--out", str(tmp_path)])
+    (row,) = out["rows"]
+    (lo9, up9), (lo20, up20) = row["intervals"]
+    assert lo9 == lo20 == 0.0 and 1.18 < up9 < 1.20 and 1.73 < up20 < 1.74
+    assert row["narrowest"] == (0.0, up9)
+    md = (tmp_path / "ra_margin.md").read_text()
+    assert "| 0.1, 0.3, 0.5, 0.7, 0.9 | 100000 | below 1/3-1.189" in md and (tmp_path / "ra_margin.png").exists()
+    with pytest.raises(SystemExit):
+        margins.parse(["--planes", "0.5,1.5"])
 
 
 @pytest.mark.expensive
