@@ -205,6 +205,23 @@ def linear_picture(env, lqg, gains, nz=33):
     return out
 
 
+def check_models(args):
+    """Load every trained model of the map once on its env at the first Ra, before any episode,
+    so that one that cannot run there (another count of sensor planes or actuator points:
+    ``SB3Agent.load`` names the shapes) stops the map at once rather than after the rows
+    before it."""
+    import warnings
+
+    if not (args.learners or args.model):
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        env = gym.make(args.env, Ra=float(args.ra.split(",")[0]), **env_kwargs(args))
+    for name, make in controllers(env, args):
+        if name.startswith("learner "):
+            make()
+
+
 def controllers(env, args):
     from flowenvs.controllers import LQGController, ProportionalController
 
@@ -480,6 +497,7 @@ def main(argv=None):
         total = f"Episodes and designs {wall:.0f} s wall (from {a.from_json})."
     else:
         results, lin = [], {}
+        check_models(a)
         for Ra in (float(r) for r in a.ra.split(",")):
             run_ra(Ra, a, env_kwargs(a), results, lin)
         total = f"Total wall time {time.perf_counter() - t0:.0f} s."

@@ -192,3 +192,13 @@ def test_actuator_count_and_sensor_planes_reach_the_env():
     for argv in (["--sensor-heights", "0.2,1.0"], ["--sensor-heights", "a"], ["--n-act", "1"]):
         with pytest.raises(SystemExit):
             onset.parse(argv)
+
+
+def test_models_that_cannot_run_on_the_maps_env_stop_it_before_any_episode():
+    """A shipped learner (three sensor planes) on a map with five: ``check_models`` raises at once,
+    naming the shapes; on the env's own planes it loads and passes."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    only = ["--ra", "1e4", "--learners", "--only", "ppo-local-seed0"]
+    with pytest.raises(ValueError, match=r"trained on local observations \(3, 1\); this env gives \(5, 1\)"):
+        onset.check_models(onset.parse([*only, "--sensor-heights", "0.1,0.3,0.5,0.7,0.9"]))
+    onset.check_models(onset.parse(only))
