@@ -98,7 +98,7 @@ def test_unknown_kwargs_rejected():
         (dict(dt=0.0), "dt"),
         (dict(scheme="rk4"), "scheme"),
         (dict(sensor_heights=(0.5, 1.2)), "sensor"),
-        (dict(sensor_heights="0.2,0.5"), "sensor_heights must be a non-empty sequence of heights, got '0.2,0.5'"),
+        (dict(sensor_heights="0.2,0.5"), r"sensor_heights must be a non-empty sequence of heights in \(0, 1\), got '0.2,0.5'"),
         (dict(sensor_heights=()), "sensor_heights"),
         (dict(control_interval=0), "control_interval"),
         (dict(control_interval=2.5), "control_interval"),

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..physics._checks import check_heights  # noqa: F401  (one check for the plant and the models)
 from ..physics.rbc import check_wall
 
 __all__ = [
@@ -79,17 +80,6 @@ def check_k(k) -> float:
     if not np.isfinite(v) or v < 0.0:
         raise ValueError(f"k must be non-negative and finite, got {k!r}")
     return v
-
-
-def check_heights(heights) -> tuple:
-    """Sensor heights: a non-empty sequence inside (0, 1), returned as a tuple of floats."""
-    try:
-        hs = np.atleast_1d(np.asarray(heights, dtype=float))
-    except (TypeError, ValueError):
-        hs = np.zeros(0)
-    if hs.ndim != 1 or hs.size == 0 or np.any(~np.isfinite(hs)) or np.any(hs <= 0) or np.any(hs >= 1):
-        raise ValueError(f"sensor_heights must be a non-empty sequence of heights in (0, 1), got {heights!r}")
-    return tuple(float(h) for h in hs)
 
 
 def check_walls(walls) -> tuple:

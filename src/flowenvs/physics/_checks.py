@@ -50,3 +50,15 @@ class ParamChecker:
         v = getattr(self.obj, name)
         if v not in PUBLIC_SCHEMES:
             self.bad(f"scheme must be one of {PUBLIC_SCHEMES}, got {v!r}")
+
+
+def check_heights(heights) -> tuple:
+    """Sensor heights: a non-empty sequence inside (0, 1), returned as a tuple of floats (a
+    ValueError naming ``sensor_heights`` and the value otherwise)."""
+    try:
+        hs = np.atleast_1d(np.asarray(heights, dtype=float))
+    except (TypeError, ValueError):
+        hs = np.zeros(0)
+    if hs.ndim != 1 or hs.size == 0 or np.any(~np.isfinite(hs)) or np.any(hs <= 0) or np.any(hs >= 1):
+        raise ValueError(f"sensor_heights must be a non-empty sequence of heights in (0, 1), got {heights!r}")
+    return tuple(float(h) for h in hs)

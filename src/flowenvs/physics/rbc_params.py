@@ -6,7 +6,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ._checks import ParamChecker
+from ._checks import ParamChecker, check_heights
 from .rbc_operators import check_wall, check_wall_kinds, is_dynamic
 
 __all__ = ["RBCParams"]
@@ -73,14 +73,9 @@ class RBCParams:
         c.chebyshev_nodes("nz", 9)
         c.scheme()
         try:
-            hs = np.atleast_1d(np.asarray(self.sensor_heights, dtype=float))
-        except (TypeError, ValueError):
-            hs = None
-        if hs is None or hs.ndim != 1 or hs.size == 0:
-            bad(f"sensor_heights must be a non-empty sequence of heights, got {self.sensor_heights!r}")
-        if np.any(~np.isfinite(hs)) or np.any(hs <= 0) or np.any(hs >= 1):
-            bad(f"sensor heights must lie strictly inside (0, 1), got {tuple(float(h) for h in hs)}")
-        object.__setattr__(self, "sensor_heights", tuple(float(h) for h in hs))
+            object.__setattr__(self, "sensor_heights", check_heights(self.sensor_heights))
+        except ValueError as e:
+            bad(str(e))
         if self.dealias < 1:
             bad(f"dealias must be >= 1, got {self.dealias}")
         for name in ("wall_lower", "wall_upper"):
