@@ -105,6 +105,7 @@ KE_HELD = 1e-4
 
 def parse(argv=None):
     from flowenvs.agents import parse_heights
+    from flowenvs.envs.rbc_config import OBSERVATION_DTYPES
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--ra", default="1e4,1.5e4,2e4,3e4,5e4,7e4", help="comma-separated increasing Ra of the stages")
@@ -122,7 +123,7 @@ def parse(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--sensor-heights", type=parse_heights, default=None, metavar="Z1,Z2,...",
                     help="the sensor planes' heights (default: the env's 0.2,0.5,0.8)")
-    ap.add_argument("--obs-dtype", default="float32", choices=("float32", "float64"),
+    ap.add_argument("--obs-dtype", default="float32", choices=OBSERVATION_DTYPES,
                     help="the readings' precision (the env's observation_dtype; default float32)")
     ap.add_argument("--cases", default="lqg",
                     help="comma-separated families of rows: lqg (the three LQG rows), scheduled (the scheduled LQG "
@@ -172,8 +173,7 @@ def make_env(a):
         kw = dict(nx=a.nx, nz=a.nz, dt=a.dt, control_interval=a.control_interval)
     if a.n_act is not None:
         kw.update(n_act=a.n_act, n_obs=a.n_act)
-    if a.obs_dtype != "float32":
-        kw.update(observation_dtype=a.obs_dtype)
+    kw.update(observation_dtype=a.obs_dtype)
     if a.sensor_heights is not None:
         kw.update(sensor_heights=a.sensor_heights)
     starts = np.cumsum([a.first_stage_time] + [a.stage_time] * (len(a.ras) - 2) + [a.hold_time])
