@@ -206,6 +206,23 @@ def test_float64_readings_are_the_plants_and_float32_their_rounding():
         gym.make("RBCSuppress-v0", observation_dtype="float16")
 
 
+def one_step(ramp, Ra0, Ra1, dtype, heights=(0.2, 0.5, 0.8), designs=None):
+    """Conduction plus small perturbations (rms theta 1e-8) at Ra0 held by the scheduled LQG (48
+    actuators, 64 x 33, control time 5e-4); at t = 0.4 Ra steps to Ra1 and the designs switch.
+    Returns KE over its value at the step from then to t = 0.8, that value, and the designs."""
+    from flowenvs.controllers import LQGController, ScheduledLQG
+
+    env = gym.make("RBCSuppress-v0", Ra=Ra0, nx=64, nz=33, dt=1e-4, control_interval=5, n_act=48, n_obs=48,
+                   initial_state="modes", init_amplitude=1e-8, ra_schedule=((0.4, Ra1),), episode_time=0.8,
+                   observation_dtype=dtype, sensor_heights=heights)
+    designs = designs or [LQGController.from_env(env, Ra_design=r) for r in (Ra0, Ra1)]
+    rec = ramp.episode(env, ScheduledLQG(designs, Ra=Ra0), SimpleNamespace(seed=0), [0.8])  # tells it the Ra step
+    assert rec["Ra"][-1] == Ra1
+    t, ke = np.array(rec["t"]), np.array(rec["ke"])
+    i = np.searchsorted(t, 0.4 - 1e-9)
+    return ke[i:] / ke[i], ke[i], designs
+
+
 @pytest.mark.filterwarnings("ignore:.*too coarse for Ra")  # near conduction only the linear modes matter
 def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings(ramp):
     """Conduction plus small perturbations at Ra 1e5 (48 actuators, 64 x 33, control time 5e-4),
@@ -216,21 +233,8 @@ def test_a_ra_step_is_benign_to_the_scheduled_lqg_on_float64_readings(ramp):
     transient (some 1e-2 of Delta T) feeds the loop noise of some 1e-9 at every wavenumber.
     At 1e5 the step itself hardly excites the perturbations, the readings' precision does (at
     1.2e5 the same step grows them 3.6e5 times on float64 readings too: docs/onset-map.md)."""
-    from flowenvs.controllers import LQGController, ScheduledLQG
-
-    def run(dtype, designs=None):
-        env = gym.make("RBCSuppress-v0", Ra=1e5, nx=64, nz=33, dt=1e-4, control_interval=5, n_act=48, n_obs=48,
-                       initial_state="modes", init_amplitude=1e-8, ra_schedule=((0.4, 1.1e5),), episode_time=0.8,
-                       observation_dtype=dtype)
-        designs = designs or [LQGController.from_env(env, Ra_design=r) for r in (1e5, 1.1e5)]
-        rec = ramp.episode(env, ScheduledLQG(designs, Ra=1e5), SimpleNamespace(seed=0), [0.8])  # tells it the Ra step
-        assert rec["Ra"][-1] == 1.1e5
-        t, ke = np.array(rec["t"]), np.array(rec["ke"])
-        i = np.searchsorted(t, 0.4 - 1e-9)
-        return ke[i:] / ke[i], ke[i], designs
-
-    r64, k0, designs = run("float64")
-    r32, k0_32, _ = run("float32", designs)
+    r64, k0, designs = one_step(ramp, 1e5, 1.1e5, "float64")
+    r32, k0_32, _ = one_step(ramp, 1e5, 1.1e5, "float32", designs=designs)
     assert k0 < 1e-19 and k0_32 == pytest.approx(k0, rel=1e-3)  # the same state before the step
     assert r64.max() < 3.0 and r64[-1] < 1e-2
     assert r32.max() > 1e12
@@ -288,19 +292,8 @@ def test_five_sensor_planes_hold_a_ra_step_that_three_do_not(ramp):
     (2026-12-24), KE after the step over KE at it: on the default planes it grows to 3.6e5
     (still growing at t = 0.8); on five planes (0.1, ..., 0.9) it never exceeds its value at
     the step and ends at 4.8e-10 of it (four planes 0.2, 0.4, 0.6, 0.8: 4.2e-10)."""
-    from flowenvs.controllers import LQGController, ScheduledLQG
-
-    def run(hs):
-        env = gym.make("RBCSuppress-v0", Ra=1.2e5, nx=64, nz=33, dt=1e-4, control_interval=5, n_act=48,
-                       n_obs=48, initial_state="modes", init_amplitude=1e-8, ra_schedule=((0.4, 1.32e5),),
-                       episode_time=0.8, observation_dtype="float64", sensor_heights=hs)
-        designs = [LQGController.from_env(env, Ra_design=r) for r in (1.2e5, 1.32e5)]
-        rec = ramp.episode(env, ScheduledLQG(designs, Ra=1.2e5), SimpleNamespace(seed=0), [0.8])
-        t, ke = np.array(rec["t"]), np.array(rec["ke"])
-        i = np.searchsorted(t, 0.4 - 1e-9)
-        return ke[i:] / ke[i]
-
-    three, five = run((0.2, 0.5, 0.8)), run(FIVE_PLANES)
+    three = one_step(ramp, 1.2e5, 1.32e5, "float64")[0]
+    five = one_step(ramp, 1.2e5, 1.32e5, "float64", heights=FIVE_PLANES)[0]
     assert three[-1] > 1e5
     assert five.max() <= 1.0 + 1e-9 and five[-1] < 1e-8
 
