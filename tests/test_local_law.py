@@ -106,3 +106,25 @@ def test_local_law_agent():
     np.testing.assert_allclose(agent.gains, ProportionalController.local_design(env).gains)
     with pytest.raises(ValueError, match="a convection env is needed"):
         make_agent("local_law", gym.make("ChannelDrag-v0"))
+
+
+@pytest.mark.rl
+def test_learned_3d_law_grows_in_the_dns_at_twice_its_linear_rate():
+    """scripts/rbc_learned_gains.py on the shipped 3D ARS learner of seed 2 (trained at Ra 1e4):
+    its gains (the shared policy linearised at zero readings, ``SharedPolicyAgent.local_gains``)
+    give a closed-loop growth rate of about +8.1 per diffusion time at Ra 1.5e4 on the DNS's
+    discrete linear model of its training grid and step, and the 3D DNS from small perturbations
+    (rms theta 1e-4) at 1.5e4 shows Nu - 1, quadratic in the amplitude, growing at twice it
+    (0.989 and 0.991 of 2 sigma over the last quarter of the episode from starts 0 and 1)."""
+    pytest.importorskip("stable_baselines3")
+    from flowenvs.benchmark import SHIPPED_MODELS
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    gains, onset = load_script("scripts/rbc_learned_gains.py"), load_script("scripts/rbc_onset_map.py")
+    path = SHIPPED_MODELS / "RBCSuppress3D-v0" / "ars-local-seed2"
+    (row,) = gains.main([str(path), "--ra", "1.5e4"])
+    sigma = row["growth"]["15000"][0]
+    assert row["env"] == "RBCSuppress3D-v0" and len(row["gains"]) == 3 and sigma > 5.0, row
+    env = gym.make("RBCSuppress3D-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4)
+    r = onset.summarise(onset.episode(env, SB3Agent.load(path, env=env), seed=0))
+    assert abs(r["growth_late"] / (2 * sigma) - 1.0) < 0.02, (r["growth_late"], sigma)

@@ -1,6 +1,8 @@
 """The multi-agent view: local windows, action assembly, reward mix, the PettingZoo
 ParallelEnv and the SB3 shared-policy VecEnv."""
 
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -8,6 +10,8 @@ import pytest
 import flowenvs  # noqa: F401
 from flowenvs.envs.multiagent import RBC_LOCAL_SCALE, LocalView
 from repo_scripts import load_script
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _cfg(env_id, **kw):
@@ -202,6 +206,50 @@ def test_shared_policy_agent_drives_the_single_env(tmp_path):
     np.testing.assert_allclose(a, np.clip(expect, -1, 1), rtol=1e-6)
     with pytest.raises(ValueError, match="shared multi-agent policy"):
         SB3Agent.load(tmp_path / "m")
+
+
+def test_local_gains_are_the_linear_policy_in_physical_units(tmp_path):
+    """SharedPolicyAgent.local_gains of a linear shared policy (window 1) with weights w and
+    bias b over observations normalised by mean m and variance s2: the action is
+    w . (y - m) / sqrt(s2 + eps) + b, the wall temperature theta_max times it, so
+    K = -w theta_max / sqrt(s2 + eps) exactly (the bias and the mean drop out); a law with a
+    window wider than one point has no gain per plane and is refused."""
+    pytest.importorskip("stable_baselines3")
+    import torch
+
+    import yaml
+
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    train = load_script("baselines/train.py")
+    cfg = yaml.safe_load((ROOT / "baselines" / "configs" / "RBCSuppress-v0.yaml").read_text())
+    cfg["ppo"].update(n_steps=4, batch_size=64)
+    (tmp_path / "w1.yaml").write_text(yaml.safe_dump(cfg))
+    kw = dict(nx=32, nz=13, episode_time=0.01)
+    train.train("RBCSuppress-v0", "ppo", timesteps=256, num_envs=2, out=tmp_path / "m", env_kwargs=kw,
+                config_path=tmp_path / "w1.yaml", progress=False, eval_episodes=1)
+    env = gym.make("RBCSuppress-v0", theta_max=0.75, **kw)  # another bound: the trained one (1.5) is kept
+    agent = SB3Agent.load(tmp_path / "m", env=env)
+    w, b = np.array([0.3, -0.8, 0.15]), 0.2
+    with torch.no_grad():
+        agent.model.policy.action_net.weight.copy_(torch.tensor(w[None], dtype=torch.float32))
+        agent.model.policy.action_net.bias.fill_(b)
+    rms = agent.obs_normalizer.obs_rms
+    var = np.array([0.04, 0.25, 0.09])
+    rms.mean, rms.var = np.array([0.01, -0.02, 0.03]).reshape(rms.mean.shape), var.reshape(rms.var.shape)
+    expect = -w * 1.5 / np.sqrt(var + agent.obs_normalizer.epsilon)
+    np.testing.assert_allclose(agent.local_gains(env), expect, rtol=1e-4)  # float32 policy
+    agent.model.policy.action_net.bias.data.fill_(1.0)
+    with pytest.raises(ValueError, match="at the bound"):
+        agent.local_gains(env)
+
+    cfg = yaml.safe_load((ROOT / "baselines" / "configs" / "RBCSuppress-v0.yaml").read_text())
+    cfg["ppo"].update(n_steps=4, batch_size=64, multiagent={"window": 3, "history": 1})
+    (tmp_path / "w3.yaml").write_text(yaml.safe_dump(cfg))
+    train.train("RBCSuppress-v0", "ppo", timesteps=256, num_envs=2, out=tmp_path / "w3", env_kwargs=kw,
+                config_path=tmp_path / "w3.yaml", progress=False, eval_episodes=1)
+    with pytest.raises(ValueError, match="not one gain per sensor row"):
+        SB3Agent.load(tmp_path / "w3", env=env).local_gains(env)
 
 
 LEARN_STEPS = 1_600_000  # SB3 steps (32 agents x 8 members per plant step): 6.25e3 env steps

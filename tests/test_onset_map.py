@@ -138,16 +138,8 @@ def test_curriculum_learners_hold_1p5e4_where_their_sources_grow():
     assert all(r["growth_late"] > 10.0 for r in runs["ppo-local-seed0"])  # grows (15.5, 17.5)
     assert all(r["final"] > 1.0 for r in runs["ppo-local-seed2"])  # convects
 
-    agent, cfg, p = load("ppo-ra15k-seed0"), env.unwrapped.config, env.unwrapped.params
-    eps = 1e-3
-    base = agent.predict(np.zeros(env.observation_space.shape, np.float32))[0]
-    K = np.empty(3)
-    for i in range(3):
-        o = np.zeros(env.observation_space.shape, np.float32)
-        o[i] = eps
-        da = agent.predict(o)[0] - base
-        assert np.ptp(da) < 1e-6 * abs(da).max()  # one gain per plane, the same at every point
-        K[i] = -da.mean() * cfg.theta_max / eps
+    cfg, p = env.unwrapped.config, env.unwrapped.params
+    K = load("ppo-ra15k-seed0").local_gains(env)  # one gain per plane, the same at every point
     ks, models = ProportionalController.linear_models(env)
     sigma = local_law_growth(models(p.nz), K, p.dt * cfg.control_interval)
     assert -1.2 < sigma.max() < -0.9 and ks[np.argmax(sigma)] == 5.0, (K, sigma.max())

@@ -213,6 +213,56 @@ class SharedPolicyAgent(SB3Agent):
     def reset(self, seed: int | None = None) -> None:
         self._members = None
 
+    def local_gains(self, env, eps: float = 1e-3) -> np.ndarray:
+        """The policy's local law as gains in physical units, linearised at zero readings
+        (the conduction or laminar state): ``K`` with ``physical action = -K . y`` at every
+        point, ``y`` the readings of the point's sensor rows (2D convection: theta at the
+        sensor planes over Delta T; ``K[i]`` is wall temperature per unit of the reading of
+        row ``i``).  Shape ``(n_rows,)`` for one action per point, ``(n_groups, n_rows)``
+        for several (a channel's two walls).
+
+        Measured by central differences of the deterministic action under a reading ``+-eps``
+        on a whole row, uniform over the points (the observation normalisation and the
+        action bound included, the bound of ``env``); a law whose response is not the same at
+        every point raises ``ValueError``, as does a window or history longer than 1 (the law
+        is then not one gain per row) or an action within ``eps`` of its bound.  With
+        :meth:`ProportionalController.linear_models` and
+        :func:`flowenvs.linear.rbc_design.local_law_growth` the gains give the learned law's
+        closed-loop growth rate on the DNS's linear model (``scripts/rbc_learned_gains.py``).
+        """
+        if self.view.window != 1 or self.view.history != 1:
+            raise ValueError(f"local_gains: the law of window {self.view.window} and history "
+                             f"{self.view.history} is not one gain per sensor row (window 1, history 1 is)")
+        if not (np.isfinite(eps) and eps > 0):
+            raise ValueError(f"eps must be positive, got {eps!r}")
+        u = getattr(env, "unwrapped", env)
+        bound = next((float(getattr(u.config, k)) for k in self.ACTION_BOUNDS if hasattr(u.config, k)), None)
+        if bound is None:
+            raise ValueError(f"local_gains: the env has none of the action bounds {self.ACTION_BOUNDS}")
+        zero = np.zeros(self.obs_shape, np.float32)
+
+        def act(o):
+            self.reset()
+            return np.asarray(self.predict(o)[0], dtype=float)
+
+        if np.abs(act(zero)).max() > 1.0 - 10 * eps:
+            raise ValueError("local_gains: the action at zero readings is at the bound; the law is not linear there")
+        groups = [tuple(g[0]) for g in self.view.layout.groups]  # the action index of each wall
+        K = np.empty((len(groups), self.obs_shape[0]))
+        for i in range(self.obs_shape[0]):
+            o = zero.copy()
+            o[i] = eps
+            plus = act(o)
+            o[i] = -eps
+            da = (plus - act(o)) * bound / (2 * eps)
+            for g, idx in enumerate(groups):
+                d = da[idx]
+                if np.ptp(d) > 1e-5 * max(abs(d).max(), 1e-12):
+                    raise ValueError(f"local_gains: the response to row {i} differs between points (spread {np.ptp(d):.3g})")
+                K[g, i] = -d.mean() + 0.0  # (no negative zeros)
+        self.reset()
+        return K[0] if len(groups) == 1 else K
+
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         obs = np.asarray(observation, dtype=np.float32)
         single = obs.shape == self.obs_shape
