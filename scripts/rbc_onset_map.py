@@ -18,7 +18,8 @@ Ra) and each controller:
   ``theta_c(x) = -(K1 theta(x, 0.2) + K2 theta(x, 0.5) + K3 theta(x, 0.8))``, with the gains
   that minimise its largest closed-loop growth rate on the DNS's discrete linear model at
   that Ra (:meth:`~flowenvs.controllers.ProportionalController.local_design`; the gains and
-  that rate are in the note column; ``--no-local-design`` skips it);
+  that rate are in the note column; ``--no-local-design`` skips it; a learner whose policy is a
+  static local law, one gain per plane, gets its gains and rate there too);
 * shipped learners (``--learners``): the models under ``src/flowenvs/models/<env id>``
   run as they are (2D: trained at Ra 1e4 on 64 x 33; 3D: one shared local policy trained
   at Ra 1e4 on 16 x 16 x 25, which runs on any actuator grid; at other Ra and grids they
@@ -247,6 +248,24 @@ def controllers(env, args):
     return out
 
 
+def learned_law(env, agent) -> dict:
+    """A shared local linear learner's law as the designed law's row shows it: its gains
+    (``SharedPolicyAgent.local_gains``) and their largest closed-loop growth rate on the DNS's
+    discrete linear model of this env (its grid, step and Ra); empty for other policies."""
+    from flowenvs.controllers import ProportionalController
+    from flowenvs.linear.rbc_design import local_law_growth
+
+    try:
+        K = agent.local_gains(env)
+    except (AttributeError, ValueError):  # not a shared policy of window 1, or not linear about zero
+        return {}
+    u = env.unwrapped
+    _, models = ProportionalController.linear_models(env)
+    sigma = float(local_law_growth(models(u.params.nz), K, u.params.dt * u.config.control_interval).max())
+    return dict(gains=[float(g) for g in K], sigma_linear=sigma,
+                detail="K = (" + ", ".join(f"{g:.1f}" for g in K) + f"), linear sigma_max {sigma:.1f}")
+
+
 def model_label(path) -> str:
     """``learner <folder> (trained at Ra R)`` for a model folder of ``baselines/train.py`` (the Ra
     from its ``config.yaml``, when there)."""
@@ -375,6 +394,8 @@ def run_ra(Ra, a, kw, results, lin):
             if hasattr(agent, "sigma_plant"):  # the designed local law: its gains and linear growth rate
                 r.update(gains=[float(g) for g in agent.gains], sigma_linear=agent.sigma_plant,
                          detail="K = (" + ", ".join(f"{g:.1f}" for g in agent.gains) + f"), linear sigma_max {agent.sigma_plant:.1f}")
+            elif name.startswith("learner "):
+                r.update(learned_law(env, agent))
         r.update(Ra=Ra, controller=name, grid=cfg.grid_text(), dt=cfg.dt, control_interval=cfg.control_interval,
                  episode_time=cfg.episode_time, start=cfg.initial_state)
         results.append(r)
