@@ -95,8 +95,11 @@ def table(rows: list[dict], ras: list[float]) -> str:
         f"rate at {ra:g} (k)" for ra in ras) + " |"
     lines = [head, "|" + "---|" * (4 + len(ras))]
     for r in rows:
-        cells = [f"{r['growth'][f'{ra:g}'][0]:+.1f} ({r['growth'][f'{ra:g}'][1]:.3g})" for ra in ras]
         tr = "-" if r["trained_ra"] is None else f"{r['trained_ra']:g}"
+        if r["gains"] is None:
+            lines.append(f"| {r['name']} | {r['env']} | {tr} | {r['note']} |" + " - |" * len(ras))
+            continue
+        cells = [f"{r['growth'][f'{ra:g}'][0]:+.1f} ({r['growth'][f'{ra:g}'][1]:.3g})" for ra in ras]
         lines.append(f"| {r['name']} | {r['env']} | {tr} | ({', '.join(f'{k:.2f}' for k in r['gains'])}) | "
                      + " | ".join(cells) + " |")
     return "\n".join(lines)
@@ -123,9 +126,13 @@ def main(argv=None):
         agent = SB3Agent.load(folder, env=env)
         if not isinstance(agent, SharedPolicyAgent):
             raise ValueError(f"{folder}: not a shared local policy (trained without `multiagent`); it has no local gains")
-        K = agent.local_gains(env)
-        rows.append(law_row(f"{folder.parent.name}/{folder.name}", env_id, trained_ra, K,
-                            {ra: growth(env, K, ra) for ra in a.ra}))
+        name = f"{folder.parent.name}/{folder.name}"
+        try:
+            K = agent.local_gains(env)
+        except ValueError as e:  # no local law about zero readings (saturated there): said in the row
+            rows.append(dict(name=name, env=env_id, trained_ra=trained_ra, gains=None, growth={}, note=str(e)))
+        else:
+            rows.append(law_row(name, env_id, trained_ra, K, {ra: growth(env, K, ra) for ra in a.ra}))
         tqdm.write(table(rows[-1:], a.ra).splitlines()[-1])
         key = (env_id, tuple(env.unwrapped.config.sensor_heights), env.unwrapped.params.nx, env.unwrapped.params.dt,
                env.unwrapped.config.control_interval)

@@ -255,10 +255,12 @@ def learned_law(env, agent) -> dict:
     from flowenvs.controllers import ProportionalController
     from flowenvs.linear.rbc_design import local_law_growth
 
+    if not hasattr(agent, "local_gains"):
+        return {}
     try:
         K = agent.local_gains(env)
-    except (AttributeError, ValueError):  # not a shared policy of window 1, or not linear about zero
-        return {}
+    except ValueError as e:  # a window or history, or the action at its bound about zero readings
+        return dict(detail=str(e).removeprefix("local_gains: "))
     u = env.unwrapped
     _, models = ProportionalController.linear_models(env)
     sigma = float(local_law_growth(models(u.params.nz), K, u.params.dt * u.config.control_interval).max())

@@ -245,8 +245,10 @@ class SharedPolicyAgent(SB3Agent):
             self.reset()
             return np.asarray(self.predict(o)[0], dtype=float)
 
-        if np.abs(act(zero)).max() > 1.0 - 10 * eps:
-            raise ValueError("local_gains: the action at zero readings is at the bound; the law is not linear there")
+        a0 = act(zero)
+        if np.abs(a0).max() > 1.0 - 10 * eps:
+            raise ValueError(f"local_gains: the action at zero readings is at the bound ({a0.flat[0]:+.3f}); "
+                             "the law is flat there, with no gains")
         groups = [tuple(g[0]) for g in self.view.layout.groups]  # the action index of each wall
         K = np.empty((len(groups), self.obs_shape[0]))
         for i in range(self.obs_shape[0]):
