@@ -172,7 +172,9 @@ def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
     2026-12-24: the law designed at each Ra with the plane means of its readings removed ends
     the stages at KE / KE_0 = 9.4e-21, 1.3e-16, 8.6e-15 (Nu - 1 = 2.5e-14 at the end), its action
     below 9e-7 of the bound after the first stage; the same laws on the raw readings saturate every point in the conduction transient
-    of the first Ra step (so apply nothing) and are lost at 2e4 (KE / KE_0 = 2.1); the 1e4 design
+    of the first Ra step (so apply nothing) and are lost at 2e4 (KE / KE_0 at the end 2.1 on one
+    machine, 0.77 on another and 0.90 there with numpy's step: a saturated regrowth, whose value at
+    a given time the round-off moves; Nu - 1 1.3-1.7); the 1e4 design
     kept, means removed, is lost at 2e4 (0.42), where it is linearly unstable."""
     out = ramp.main(["--ra", "1e4,1.5e4,2e4", "--dt", "4e-4", "--cases", "local", "--out", str(tmp_path)])
     flat = out["cases"]["local law scheduled, plane means removed"]
@@ -180,7 +182,8 @@ def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
     assert flat["stages"][-1]["ke"] < 1e-13 and abs(flat["stages"][-1]["dnu"]) < 2e-13
     assert max(r["amax"] for r in flat["stages"][1:]) < 1e-6
     raw = out["cases"]["local law scheduled"]
-    assert raw["stages"][1]["amax"] >= 1.0 and raw["stages"][2]["ke"] > 1.0
+    assert raw["stages"][1]["amax"] >= 1.0 and raw["held_to"] == 1.5e4
+    assert raw["stages"][2]["ke"] > 0.1 and not raw["stages"][2]["held_map"]  # convection is back
     kept = out["cases"]["local law, first design kept, plane means removed"]
     assert kept["held_to"] == 1.5e4 and kept["stages"][2]["ke"] > 0.1
 
