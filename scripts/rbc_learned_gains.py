@@ -9,8 +9,7 @@ one gain per sensor plane (:meth:`~flowenvs.controllers.sb3_agent.SharedPolicyAg
 the deterministic policy linearised at zero readings, through its observation normalisation and
 the action bound, in physical units).  For each model this script prints those gains and, at each
 ``--ra``, the largest closed-loop growth rate of the law on the DNS's discrete linear model
-(:meth:`~flowenvs.controllers.ProportionalController.linear_models` with
-:func:`~flowenvs.linear.rbc_design.local_law_growth`: the model's own training grid, step,
+(:meth:`~flowenvs.controllers.ProportionalController.law_growth`: the model's own training grid, step,
 control interval and sensor planes, at that Ra) and the wavenumber where it is reached.  Below
 zero the law holds conduction against small perturbations at that Ra; how it does from the rolls
 is the onset map's question (``scripts/rbc_onset_map.py --model PATH``).  With ``--design`` the
@@ -47,7 +46,6 @@ import flowenvs  # noqa: E402,F401
 from flowenvs.benchmark import SHIPPED_MODELS  # noqa: E402
 from flowenvs.controllers import ProportionalController  # noqa: E402
 from flowenvs.controllers.sb3_agent import SB3Agent, SharedPolicyAgent  # noqa: E402
-from flowenvs.linear.rbc_design import local_law_growth  # noqa: E402
 
 ENVS = ("RBCSuppress-v0", "RBCSuppress3D-v0")
 KEYS = ("Pr", "alpha_x", "alpha_y", "nx", "ny", "nz", "dt", "scheme", "sensor_heights", "control_interval",
@@ -61,7 +59,7 @@ def floats(text: str) -> list[float]:
 
 
 def training_env(folder: Path):
-    """``(env_id, env)``: the env a model was trained on, from its ``config.yaml``."""
+    """``(env_id, Ra, env)``: the env a model was trained on and its Ra, from its ``config.yaml``."""
     cfg_path = folder / "config.yaml"
     if not cfg_path.is_file():
         raise FileNotFoundError(f"{folder} has no config.yaml (a baselines/train.py results folder is needed)")
@@ -79,9 +77,7 @@ def training_env(folder: Path):
 def growth(env, K, Ra: float) -> tuple[float, float]:
     """The law's largest closed-loop growth rate (1 / diffusion time) at ``Ra`` on the env's
     discrete linear model, and the |k| where it is reached."""
-    u = env.unwrapped
-    ks, models = ProportionalController.linear_models(env, Ra=Ra)
-    s = local_law_growth(models(u.params.nz), np.atleast_1d(K), u.params.dt * u.config.control_interval)
+    ks, s = ProportionalController.law_growth(env, K, Ra=Ra)
     return float(s.max()), float(ks[int(np.argmax(s))])
 
 

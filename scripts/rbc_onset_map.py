@@ -253,7 +253,6 @@ def learned_law(env, agent) -> dict:
     (``SharedPolicyAgent.local_gains``) and their largest closed-loop growth rate on the DNS's
     discrete linear model of this env (its grid, step and Ra); empty for other policies."""
     from flowenvs.controllers import ProportionalController
-    from flowenvs.linear.rbc_design import local_law_growth
 
     if not hasattr(agent, "local_gains"):
         return {}
@@ -261,9 +260,7 @@ def learned_law(env, agent) -> dict:
         K = agent.local_gains(env)
     except ValueError as e:  # a window or history, or the action at its bound about zero readings
         return dict(detail=str(e).removeprefix("local_gains: "))
-    u = env.unwrapped
-    _, models = ProportionalController.linear_models(env)
-    sigma = float(local_law_growth(models(u.params.nz), K, u.params.dt * u.config.control_interval).max())
+    sigma = float(ProportionalController.law_growth(env, K)[1].max())
     return dict(gains=[float(g) for g in K], sigma_linear=sigma,
                 detail="K = (" + ", ".join(f"{g:.1f}" for g in K) + f"), linear sigma_max {sigma:.1f}")
 

@@ -125,7 +125,6 @@ def test_curriculum_learners_hold_1p5e4_where_their_sources_grow():
     from flowenvs.benchmark import SHIPPED_MODELS
     from flowenvs.controllers import ProportionalController
     from flowenvs.controllers.sb3_agent import SB3Agent
-    from flowenvs.linear.rbc_design import local_law_growth
 
     onset = load_script("scripts/rbc_onset_map.py")
     env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4)
@@ -138,10 +137,8 @@ def test_curriculum_learners_hold_1p5e4_where_their_sources_grow():
     assert all(r["growth_late"] > 10.0 for r in runs["ppo-local-seed0"])  # grows (15.5, 17.5)
     assert all(r["final"] > 1.0 for r in runs["ppo-local-seed2"])  # convects
 
-    cfg, p = env.unwrapped.config, env.unwrapped.params
     K = load("ppo-ra15k-seed0").local_gains(env)  # one gain per plane, the same at every point
-    ks, models = ProportionalController.linear_models(env)
-    sigma = local_law_growth(models(p.nz), K, p.dt * cfg.control_interval)
+    ks, sigma = ProportionalController.law_growth(env, K)
     assert -1.2 < sigma.max() < -0.9 and ks[np.argmax(sigma)] == 5.0, (K, sigma.max())
     env = gym.make("RBCSuppress-v0", Ra=1.5e4, initial_state="modes", init_amplitude=1e-4, episode_time=1.2)
     r = onset.summarise(onset.episode(env, SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / "ppo-ra15k-seed0", env=env)))

@@ -146,6 +146,20 @@ class ProportionalController(Controller):
 
         return ks, models
 
+    @classmethod
+    def law_growth(cls, env, gains, Ra=None):
+        """``(ks, sigma)``: the closed-loop growth rate (1 / diffusion time) of the static local
+        law ``gains`` (one per sensor plane: a designed law's, or a learned one's from
+        :meth:`~flowenvs.controllers.sb3_agent.SharedPolicyAgent.local_gains`) at each resolved
+        |k| of :meth:`linear_models`, on the env's discrete linear model with its own ``nz``, at
+        ``Ra`` (default the env's).  Below zero at every k: the law holds conduction against
+        small perturbations, as far as the linear model says."""
+        from ..linear.rbc_design import local_law_growth
+
+        u = getattr(env, "unwrapped", env)
+        ks, models = cls.linear_models(env, Ra=Ra)
+        return ks, local_law_growth(models(u.params.nz), np.atleast_1d(gains), u.params.dt * u.config.control_interval)
+
     def act(self, obs, episode_start):
         if self.gains is not None:
             s = np.tensordot(self.gains, obs, axes=([0], [1]))  # (B, *points)

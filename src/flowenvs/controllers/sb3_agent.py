@@ -226,9 +226,8 @@ class SharedPolicyAgent(SB3Agent):
         action bound included, the bound of ``env``); a law whose response is not the same at
         every point raises ``ValueError``, as does a window or history longer than 1 (the law
         is then not one gain per row) or an action within ``eps`` of its bound.  With
-        :meth:`ProportionalController.linear_models` and
-        :func:`flowenvs.linear.rbc_design.local_law_growth` the gains give the learned law's
-        closed-loop growth rate on the DNS's linear model (``scripts/rbc_learned_gains.py``).
+        :meth:`ProportionalController.law_growth` the gains give the learned law's closed-loop
+        growth rate on the DNS's linear model (``scripts/rbc_learned_gains.py``).
         """
         if self.view.window != 1 or self.view.history != 1:
             raise ValueError(f"local_gains: the law of window {self.view.window} and history "
