@@ -57,6 +57,42 @@ def test_quadratic_reward_formula():
     assert abs(r - expected) < 1e-9 * abs(expected) and info["control_norm"] > 0
 
 
+def test_log_quadratic_reward_reads_the_growth_rate_on_every_scale():
+    """``reward="log_quadratic"``: -ln of the quadratic cost's square root.  With no control
+    the twin's start grows at the leading eigenvalue, so r_n = -sigma t_n; the linear plant
+    gives the same rewards from rms 1e-2 and 1e-6; with a control penalty r = -ln(-r_quad) / 2
+    on the same trajectory; a divergence costs ln(max_theta_rms / rms_0) per step left."""
+    sigma = growth_rate(1e4, 7.0, 3.0, nz=17).real
+    zero = np.zeros(4)
+    runs = {}
+    for amp in (1e-2, 1e-6):
+        env = RBCLinearEnv(reward="log_quadratic", control_penalty=0.0, init_amplitude=amp)
+        env.reset(seed=3)
+        runs[amp] = np.array([env.step(zero)[1] for _ in range(10)])
+    r = runs[1e-2]
+    np.testing.assert_allclose(runs[1e-6], r, rtol=1e-12)
+    assert np.all(np.diff(r) < 0)  # a growing start costs more at every step
+    rate = -(r[-1] - r[-2]) / env.control_dt
+    assert abs(rate / sigma - 1.0) < 1e-3, (rate, sigma)  # 2.5e-4 here
+    assert abs(-r[-1] / (10 * env.control_dt) / sigma - 1.0) < 2e-3  # 6.6e-4: the start-up steps
+
+    a = np.array([0.3, -0.2, 0.1, 0.05], dtype=np.float32)
+    out = {}
+    for reward in ("quadratic", "log_quadratic"):
+        env = RBCLinearEnv(reward=reward, control_penalty=0.5)
+        env.reset(seed=2)
+        out[reward] = [env.step(a)[1] for _ in range(3)]
+    np.testing.assert_allclose(out["log_quadratic"], -0.5 * np.log(-np.array(out["quadratic"])), rtol=1e-12)
+
+    env = RBCLinearEnv(reward="log_quadratic")
+    env.reset(seed=0)
+    env.step(zero)
+    env.plant.X[0] *= 200.0  # theta rms 2 > max_theta_rms = 1
+    _, r, term, _, info = env.step(zero)
+    assert term and info["diverged"]
+    assert r == pytest.approx(-(env.max_steps - 1) * np.log(1.0 / 1e-2))
+
+
 def test_small_amplitude_dns_follows_linear_twin():
     """The twin property: the nonlinear DNS from the same tiny start, under the same tiny
     actions, agrees with the linear plant to the size of the neglected quadratic terms."""

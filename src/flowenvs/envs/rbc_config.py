@@ -37,7 +37,7 @@ __all__ = [
 ROLL_PAIRS = 3
 """Roll pairs per box in the initial state: steady rolls of wavenumber ``3 alpha_x``."""
 
-REWARDS = ("nusselt", "quadratic")
+REWARDS = ("nusselt", "quadratic", "log_quadratic")
 """Reward definitions (config field ``reward``); see the Rewards section of the env docs."""
 
 INITIAL_STATES = ("rolls", "modes", "developed")

@@ -90,6 +90,14 @@ DOC_COMMON = """
     divergence bound for the rest of the episode).  ``reward="nusselt"`` is rejected with
     ``linear=True``: the linear plant keeps the mean profile, so Nu = 1 throughout.
 
+    With ``reward="log_quadratic"`` the reward is the logarithm of that cost's square root:
+    ``r = -ln(sqrt((<theta^2>_V + control_penalty * <theta_c^2>) / E_0))``, so it reads the
+    perturbation's growth on every scale alike: a state growing at rate sigma with no control
+    earns ``r = -sigma t`` at time t, from rms 1e-4 as from 1e-2 (where the Nusselt reward
+    of a slowly growing law is too small to see, and the quadratic one spans many orders of
+    magnitude).  A diverging step returns ``-max(1, ln(max_theta_rms / sqrt(E_0)))`` per
+    step left.
+
     ## Starting State
 
     Steady finite-amplitude 2D rolls, {rolls} roll pairs per box (wavenumber 3 alpha_x, roll
@@ -173,7 +181,7 @@ DOC_COMMON = """
     - ``max_theta_rms`` (10): divergence bound on the volume rms of theta.
     - ``linear`` (False): drop the nonlinear terms (``RBCPlant(..., linear=True)``: the
       DNS's own linear step, the exact discrete-time linear twin; see ``RBCLinear-v0``).
-    - ``reward`` ("nusselt"): "nusselt" or "quadratic" (see Rewards).
+    - ``reward`` ("nusselt"): "nusselt", "quadratic" or "log_quadratic" (see Rewards).
     - ``initial_state`` (None): "rolls", "modes" or "developed" (see Starting State); None
       picks "rolls" for the nonlinear plant up to Ra = 3e4 (:data:`RA_ROLLS_MAX`),
       "developed" above, and "modes" for the linear one.

@@ -127,8 +127,10 @@ class RBCTask:
             self.energy0 = float(self._theta_ms(self._X0[:, p.nz:2 * p.nz])) if rolls else cfg.init_amplitude**2
         if cfg.reward == "nusselt":
             self.divergence_cost = max(1.0, self.nu0 - 1.0)
-        else:
+        elif cfg.reward == "quadratic":
             self.divergence_cost = max(1.0, cfg.max_theta_rms**2 / self.energy0)
+        else:  # log_quadratic
+            self.divergence_cost = max(1.0, 0.5 * np.log(cfg.max_theta_rms**2 / self.energy0))
 
     # ---------------------------------------------------------------- state
     def initial_state(self, rng: np.random.Generator):
@@ -359,7 +361,8 @@ class RBCTask:
             if cfg.reward == "nusselt":
                 d["reward"] = -(0.5 * (nu[:, 0] + nu[:, 1]) - 1.0) - cfg.control_penalty * d["control_norm"] ** 2
             else:
-                d["reward"] = -(d["theta_rms"] ** 2 + cfg.control_penalty * d["control_norm"] ** 2) / self.energy0
+                cost = (d["theta_rms"] ** 2 + cfg.control_penalty * d["control_norm"] ** 2) / self.energy0
+                d["reward"] = -cost if cfg.reward == "quadratic" else -0.5 * np.log(cost)
         return d
 
     def info(self, d: dict, i: int, clipped: int) -> dict:
