@@ -73,6 +73,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
 import json  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -81,6 +82,7 @@ import numpy as np  # noqa: E402
 
 import flowenvs  # noqa: E402,F401
 from flowenvs.agents import parse_heights  # noqa: E402
+from flowenvs.benchmark_episodes import sensors_match, trained_sensor_heights  # noqa: E402
 
 HELD = 1e-3  # final Nu - 1 below it (and not growing, not diverged): conduction held
 FLOOR = 1e-10  # final Nu - 1 below it: conduction to round-off, no growth rate fitted
@@ -240,6 +242,10 @@ def controllers(env, args):
     if args.learners:
         root = Path(__file__).resolve().parents[1] / "src" / "flowenvs" / "models" / args.env
         for d in sorted(root.glob("*/model.zip")):
+            if not sensors_match(d.parent, env):  # a model of other sensor planes: --sensor-heights runs it
+                print(f"learner {d.parent.name} left out: trained with sensor planes {trained_sensor_heights(d.parent)} "
+                      "(give them with --sensor-heights)", file=sys.stderr)
+                continue
             out.append((f"learner {d.parent.name}", (lambda d=d: SB3Agent.load(d.parent, env=env))))
     for path in args.model:
         out.append((model_label(path), (lambda path=path: SB3Agent.load(path, env=env))))

@@ -393,3 +393,24 @@ def test_a_diverged_channel_episode_reports_no_drag():
     assert all(math.isnan(m[k]) for k in ("mean_drag", "drag_reduction_pct", "p_input", "net_saving"))
     ep["diverged"] = [False]
     assert episode_metrics(ep, 0, channel=True)["mean_drag"] == pytest.approx((3.0 + 1e176) / 2)
+
+
+def test_models_of_other_sensor_planes_are_told_apart(tmp_path):
+    """``sensors_match``: a shipped three-plane learner belongs on the default env, not on one of
+    nine planes; a record of nine planes not on the default; a record without sensor planes (the
+    channel's) on any env."""
+    from flowenvs.benchmark_episodes import SHIPPED_MODELS, sensors_match, trained_sensor_heights
+
+    three = SHIPPED_MODELS / "RBCSuppress-v0" / "ppo-local-seed0"
+    nine = tuple(round(0.1 * i, 1) for i in range(1, 10))
+    default_env = gym.make("RBCSuppress-v0", nx=16, nz=17, n_act=8, n_obs=8)
+    nine_env = gym.make("RBCSuppress-v0", nx=16, nz=17, n_act=8, n_obs=8, sensor_heights=nine)
+    assert trained_sensor_heights(three) == (0.2, 0.5, 0.8)
+    assert sensors_match(three, default_env) and not sensors_match(three, nine_env)
+    rec = tmp_path / "nine"
+    rec.mkdir()
+    (rec / "config.yaml").write_text("env_id: RBCSuppress-v0\nenv_kwargs: {sensor_heights: [" + ", ".join(map(str, nine)) + "]}\n")
+    assert trained_sensor_heights(rec / "model.zip") == nine
+    assert sensors_match(rec, nine_env) and not sensors_match(rec, default_env)
+    channel = next((SHIPPED_MODELS / "ChannelDrag-v0").iterdir())
+    assert trained_sensor_heights(channel) is None and sensors_match(channel, default_env)

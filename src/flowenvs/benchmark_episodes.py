@@ -14,7 +14,7 @@ from .agents import CHANNEL_ONLY  # the other agents apply to every env whose fa
 # an agent whose factory raises for an env is skipped, with a note when it was asked for by name
 
 __all__ = ["SHIPPED_MODELS", "EVAL_KW", "QUICK", "QUICK_SEEDS", "NU_THRESHOLD", "EPISODE_KEYS", "is_channel", "find_models",
-           "ra_matches", "agents_for", "agent_budget", "rollout", "episode_metrics", "jsonable"]
+           "ra_matches", "sensors_match", "trained_sensor_heights", "agents_for", "agent_budget", "rollout", "episode_metrics", "jsonable"]
 
 SHIPPED_MODELS = Path(__file__).resolve().parent / "models"
 """The trained models that ship with the package (``<ENV_ID>/<run>/model.zip`` and the
@@ -115,6 +115,10 @@ def agents_for(env_id, env, args, notes: list) -> dict:
         if key in seen:
             continue
         seen.add(key)
+        if p in shipped and not sensors_match(p, env):  # trained with other sensor planes
+            notes.append(f"{env_id}: shipped model {p.parent.name} left out (trained with sensor planes "
+                         f"{trained_sensor_heights(p)}; it runs on an env made with them)")
+            continue
         try:
             from .controllers.sb3_agent import SB3Agent
 
@@ -144,6 +148,30 @@ def ra_matches(record: dict, env) -> bool:
     ra = (record.get("env_kwargs") or {}).get("Ra")
     env_ra = getattr(getattr(getattr(env, "unwrapped", env), "config", None), "Ra", None)
     return ra is None or env_ra is None or math.isclose(float(ra), float(env_ra), rel_tol=1e-9)
+
+
+def trained_sensor_heights(path) -> tuple | None:
+    """The sensor planes a trained model's env was made with (``sensor_heights`` of the
+    ``env_config`` its ``config.yaml`` records, else of its ``env_kwargs``), or None where the
+    record has none (an env without sensor planes)."""
+    import yaml
+
+    folder = Path(path)
+    folder = folder.parent if folder.suffix == ".zip" else folder
+    try:
+        rec = yaml.safe_load((folder / "config.yaml").read_text()) or {}
+    except (OSError, yaml.YAMLError):
+        return None
+    h = (rec.get("env_config") or {}).get("sensor_heights", (rec.get("env_kwargs") or {}).get("sensor_heights"))
+    return None if h is None else tuple(float(z) for z in (h if isinstance(h, (list, tuple)) else str(h).split(",")))
+
+
+def sensors_match(path, env) -> bool:
+    """Whether a trained model reads the sensor planes of ``env``: True unless it was trained
+    with ``sensor_heights`` other than the env's (a model of nine planes cannot run on three)."""
+    h = trained_sensor_heights(path)
+    env_h = getattr(getattr(getattr(env, "unwrapped", env), "config", None), "sensor_heights", None)
+    return h is None or env_h is None or (len(h) == len(env_h) and np.allclose(h, env_h, atol=1e-12))
 
 
 def agent_budget(agent) -> dict | None:
