@@ -247,8 +247,8 @@ DOC_COMMON = """
       Later still: Ra-dependent presets (grid, step, control interval, episode length), the
       Ra limits, the ``"developed"`` start (``spinup_time``, ``spinup_seed``), and the roll
       start of finite walls computed with those walls (before: the isothermal rolls);
-      dynamic finite walls and double-plane actuation (``actuation``).  At the default Ra
-      (1e4) every number is unchanged.
+      dynamic finite walls and double-plane actuation (``actuation``), and the
+      ``"log_quadratic"`` reward.  At the default Ra (1e4) every number is unchanged.
 """
 
 
