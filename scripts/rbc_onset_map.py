@@ -23,7 +23,8 @@ Ra) and each controller:
 * shipped learners (``--learners``): the models under ``src/flowenvs/models/<env id>``
   run as they are (2D: trained at Ra 1e4 on 64 x 33; 3D: one shared local policy trained
   at Ra 1e4 on 16 x 16 x 25, which runs on any actuator grid; at other Ra and grids they
-  run out of their training distribution);
+  run out of their training distribution; those trained with other sensor planes than the
+  map's are left out with a note: ``--sensor-heights`` runs them);
 * other trained models (``--model PATH``, repeatable: ``baselines/train.py`` folders, for
   example learners trained at another Ra with ``--kw Ra=1.5e4``), labelled with the Ra of
   their training.

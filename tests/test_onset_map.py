@@ -183,11 +183,24 @@ def test_actuator_count_and_sensor_planes_reach_the_env():
             onset.parse(argv)
 
 
-def test_models_that_cannot_run_on_the_maps_env_stop_it_before_any_episode():
-    """A shipped learner (three sensor planes) on a map with five: ``check_models`` raises at once,
-    naming the shapes; on the env's own planes it loads and passes."""
+def test_models_that_cannot_run_on_the_maps_env_stop_it_before_any_episode(capsys):
+    """A learner of three sensor planes given with ``--model`` on a map with five:
+    ``check_models`` raises at once, naming the shapes; on the env's own planes it loads and
+    passes.  ``--learners`` (every shipped model of the env) leaves out, with a note, the shipped
+    models of other planes: the three-plane ones on a map of five, the nine-plane ones on the
+    default map."""
+    from flowenvs.benchmark import SHIPPED_MODELS
+
     onset = load_script("scripts/rbc_onset_map.py")
-    only = ["--ra", "1e4", "--learners", "--only", "ppo-local-seed0"]
+    model = ["--ra", "1e4", "--model", str(SHIPPED_MODELS / "RBCSuppress-v0" / "ppo-local-seed0")]
     with pytest.raises(ValueError, match=r"trained on local observations \(3, 1\); this env gives \(5, 1\)"):
-        onset.check_models(onset.parse([*only, "--sensor-heights", "0.1,0.3,0.5,0.7,0.9"]))
-    onset.check_models(onset.parse(only))
+        onset.check_models(onset.parse([*model, "--sensor-heights", "0.1,0.3,0.5,0.7,0.9"]))
+    onset.check_models(onset.parse(model))
+    env = gym.make("RBCSuppress-v0", nx=16, nz=17, n_act=8, n_obs=8)
+    five = onset.parse(["--ra", "1e4", "--learners", "--sensor-heights", "0.1,0.3,0.5,0.7,0.9"])
+    env5 = gym.make("RBCSuppress-v0", nx=16, nz=17, n_act=8, n_obs=8, sensor_heights=(0.1, 0.3, 0.5, 0.7, 0.9))
+    assert not [n for n, _ in onset.controllers(env5, five) if n.startswith("learner ")]
+    assert "learner ppo-local-seed0 left out: trained with sensor planes (0.2, 0.5, 0.8)" in capsys.readouterr().err
+    names = [n for n, _ in onset.controllers(env, onset.parse(["--ra", "1e4", "--learners"]))]
+    assert "learner ppo-local-seed0" in names and "learner ppo9-local-seed2" not in names
+    assert "learner ppo9-local-seed2 left out" in capsys.readouterr().err
