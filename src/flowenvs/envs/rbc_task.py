@@ -362,7 +362,8 @@ class RBCTask:
                 d["reward"] = -(0.5 * (nu[:, 0] + nu[:, 1]) - 1.0) - cfg.control_penalty * d["control_norm"] ** 2
             else:
                 cost = (d["theta_rms"] ** 2 + cfg.control_penalty * d["control_norm"] ** 2) / self.energy0
-                d["reward"] = -cost if cfg.reward == "quadratic" else -0.5 * np.log(cost)
+                # (log: a state decayed to exactly zero would earn +inf; the smallest float instead)
+                d["reward"] = -cost if cfg.reward == "quadratic" else -0.5 * np.log(np.maximum(cost, np.finfo(float).tiny))
         return d
 
     def info(self, d: dict, i: int, clipped: int) -> dict:
