@@ -295,7 +295,10 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
 
     ``source``: a results folder (``model.zip``, ``config.yaml``, and ``vecnormalize.pkl``
     where the run normalised).  Its algorithm, observation and action spaces and policy
-    parameters must match ``model``'s (a ``ValueError`` says what differs); its parameters
+    parameters must match ``model``'s (a ``ValueError`` says what differs), except that an ARS
+    run may start from a PPO source whose actor is linear (``net_arch: {pi: []}``): its mean
+    action, weights and bias, is ARS's ``LinearPolicy`` with ``with_bias: true`` (both clip to
+    the bound), so the search over the law's parameters starts from the law PPO learned; its parameters
     replace ``model``'s, and its observation and return statistics those of ``venv`` (a
     ``VecNormalize`` exactly when the source has one), so the first update starts from the
     source's very law.  ``std``: the exploration (the action std of a Gaussian policy, PPO's
@@ -313,14 +316,28 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     if not (src / "model.zip").is_file() or not (src / "config.yaml").is_file():
         raise FileNotFoundError(f"init_from: {src} must be a results folder with model.zip and config.yaml")
     rec = yaml.safe_load((src / "config.yaml").read_text()) or {}
-    if rec.get("algo") != algo:
+    linear_ppo_to_ars = rec.get("algo") == "ppo" and algo == "ars"
+    if rec.get("algo") != algo and not linear_ppo_to_ars:
         raise ValueError(f"init_from: {src} was trained with {rec.get('algo')!r}, this run is {algo!r}")
-    old = type(model).load(str(src / "model.zip"), device=model.device)
+    if linear_ppo_to_ars:
+        from stable_baselines3 import PPO
+
+        old = PPO.load(str(src / "model.zip"), device=model.device)
+    else:
+        old = type(model).load(str(src / "model.zip"), device=model.device)
     for what in ("observation_space", "action_space"):
         a, b = getattr(old, what), getattr(model, what)
         if a.shape != b.shape:
             raise ValueError(f"init_from: {src} has the {what} shape {a.shape}, this run {b.shape}")
     mine, theirs = model.policy.state_dict(), old.policy.state_dict()
+    if linear_ppo_to_ars:  # a linear PPO actor (net_arch pi: []) is ARS's linear policy with a bias
+        if any(k.startswith("mlp_extractor.policy_net") for k in theirs):
+            raise ValueError(f"init_from: {src} has a PPO actor with hidden layers; ARS starts only from a "
+                             "linear one (net_arch pi: [])")
+        if set(mine) != {"action_net.0.weight", "action_net.0.bias"}:
+            raise ValueError("init_from: an ARS run from a PPO source needs the linear policy with a bias "
+                             "(policy: LinearPolicy, policy_kwargs: {with_bias: true})")
+        theirs = {"action_net.0.weight": theirs["action_net.weight"], "action_net.0.bias": theirs["action_net.bias"]}
     if set(mine) != set(theirs) or any(mine[k].shape != theirs[k].shape for k in mine):
         raise ValueError(f"init_from: the policy of {src} does not match this run's (another policy or net_arch)")
     model.policy.load_state_dict(theirs)

@@ -280,7 +280,7 @@ def test_warm_start_continues_the_source_law(tiny_model, tmp_path):
     assert rec["std"] == 0.2
     with pytest.raises(ValueError, match="positive std"):
         train.warm_start(model, venv, src, "ppo", std=0.0)
-    with pytest.raises(ValueError, match="trained with 'ppo'"):
+    with pytest.raises(ValueError, match="hidden layers"):  # ARS starts only from a linear PPO actor
         train.warm_start(model, venv, src, "ars")
     other = PPO("MlpPolicy", venv, seed=5, **{**hp, "policy_kwargs": {"net_arch": [8]}})
     with pytest.raises(ValueError, match="does not match"):
@@ -414,3 +414,37 @@ def test_models_of_other_sensor_planes_are_told_apart(tmp_path):
     assert sensors_match(rec, nine_env) and not sensors_match(rec, default_env)
     channel = next((SHIPPED_MODELS / "ChannelDrag-v0").iterdir())
     assert trained_sensor_heights(channel) is None and sensors_match(channel, default_env)
+
+
+def test_ars_warm_started_from_a_linear_ppo_learner_acts_as_it_does():
+    """``init_from`` a PPO source in an ARS run: the shipped nine-plane 2e4 learner (a linear actor,
+    one law shared by the points) as ARS's linear policy with a bias gives the same deterministic
+    actions on the same raw observations; without the bias it is refused."""
+    from sb3_contrib import ARS
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from flowenvs.benchmark import SHIPPED_MODELS
+
+    train = _train_module()
+    src = SHIPPED_MODELS / "RBCSuppress-v0" / "ppo9-ra20k-seed2"
+    nine = tuple(round(0.1 * i, 1) for i in range(1, 10))
+    ma = dict(window=1, history=1, local_weight=0.0)
+    kw = dict(nx=16, nz=17, n_act=8, n_obs=8, sensor_heights=nine)
+    venv = VecNormalize(train._make_vec("RBCSuppress-v0", 1, kw, ma), norm_reward=False, training=False)
+    model = ARS("LinearPolicy", venv, seed=0, device="cpu", policy_kwargs={"with_bias": True})
+    rec = train.warm_start(model, venv, src, "ars")
+    assert rec["path"] == str(src)
+    old = PPO.load(str(src / "model.zip"), device="cpu")
+    with open(src / "vecnormalize.pkl", "rb") as fh:
+        stats = pickle.load(fh)
+    obs = (0.005 * np.random.default_rng(1).standard_normal((64,) + venv.observation_space.shape)).astype(np.float32)
+    want = old.predict(stats.normalize_obs(obs), deterministic=True)[0]
+    got = model.predict(venv.normalize_obs(obs), deterministic=True)[0]
+    inside = (np.abs(want) > 0.05) & (np.abs(want) < 1.0)  # readings the law acts on, unclipped
+    assert inside.all(), np.abs(want).ravel()
+    np.testing.assert_array_equal(got, want)  # the same float32 operations
+    bare = ARS("LinearPolicy", venv, seed=0, device="cpu")
+    with pytest.raises(ValueError, match="with_bias"):
+        train.warm_start(bare, venv, src, "ars")
+    venv.close()
