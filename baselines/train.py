@@ -341,6 +341,10 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     if set(mine) != set(theirs) or any(mine[k].shape != theirs[k].shape for k in mine):
         raise ValueError(f"init_from: the policy of {src} does not match this run's (another policy or net_arch)")
     model.policy.load_state_dict(theirs)
+    if getattr(model, "weights", None) is not None:  # ARS searches from its own copy of the parameters
+        import torch
+
+        model.weights = torch.nn.utils.parameters_to_vector(model.policy.parameters()).detach()
     if std is not None:
         log_std = getattr(model.policy, "log_std", None)
         if log_std is None or not float(std) > 0:
