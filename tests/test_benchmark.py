@@ -432,7 +432,8 @@ def test_ars_warm_started_from_a_linear_ppo_learner_acts_as_it_does():
     ma = dict(window=1, history=1, local_weight=0.0)
     kw = dict(nx=16, nz=17, n_act=8, n_obs=8, sensor_heights=nine)
     venv = VecNormalize(train._make_vec("RBCSuppress-v0", 1, kw, ma), norm_reward=False, training=False)
-    model = ARS("LinearPolicy", venv, seed=0, device="cpu", policy_kwargs={"with_bias": True})
+    # zero_policy=False: ARS's parameter vector is then a copy, not the policy's own memory
+    model = ARS("LinearPolicy", venv, seed=0, device="cpu", policy_kwargs={"with_bias": True}, zero_policy=False)
     rec = train.warm_start(model, venv, src, "ars")
     assert rec["path"] == str(src)
     # ARS perturbs and updates its own vector of the parameters: it must be the loaded law's
