@@ -319,12 +319,9 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     linear_ppo_to_ars = rec.get("algo") == "ppo" and algo == "ars"
     if rec.get("algo") != algo and not linear_ppo_to_ars:
         raise ValueError(f"init_from: {src} was trained with {rec.get('algo')!r}, this run is {algo!r}")
-    if linear_ppo_to_ars:
-        from stable_baselines3 import PPO
+    from stable_baselines3 import PPO
 
-        old = PPO.load(str(src / "model.zip"), device=model.device)
-    else:
-        old = type(model).load(str(src / "model.zip"), device=model.device)
+    old = (PPO if linear_ppo_to_ars else type(model)).load(str(src / "model.zip"), device=model.device)
     for what in ("observation_space", "action_space"):
         a, b = getattr(old, what), getattr(model, what)
         if a.shape != b.shape:

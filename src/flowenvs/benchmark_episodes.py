@@ -163,7 +163,7 @@ def trained_sensor_heights(path) -> tuple | None:
     except (OSError, yaml.YAMLError):
         return None
     h = (rec.get("env_config") or {}).get("sensor_heights", (rec.get("env_kwargs") or {}).get("sensor_heights"))
-    return None if h is None else tuple(float(z) for z in (h if isinstance(h, (list, tuple)) else str(h).split(",")))
+    return None if h is None else tuple(float(z) for z in h)
 
 
 def sensors_match(path, env) -> bool:
