@@ -218,6 +218,24 @@ def test_every_id_has_a_training_config(env_id):
             assert (hp["n_steps"] * rows) % hp["batch_size"] == 0
 
 
+@pytest.mark.parametrize("name,algo", [("RBCSuppress-v0-ra15k", "ppo"), ("RBCSuppress-v0-ars9", "ars")])
+def test_curriculum_configs_start_from_shipped_models_of_their_env(name, algo):
+    """A curriculum stage's config, as its header's command reads it on a checkout: its
+    ``init_from`` is a shipped model trained with the sensor planes of the stage's env, whose
+    normalisation the stage keeps frozen, and the stage names the Ra it trains at."""
+    pytest.importorskip("yaml")
+    from flowenvs.benchmark_episodes import trained_sensor_heights
+
+    train = _train_module()
+    path = Path(__file__).resolve().parents[1] / "baselines" / "configs" / "curriculum" / f"{name}.yaml"
+    cfg = train.load_config("RBCSuppress-v0", algo, path)
+    src = Path(cfg["init_from"].replace("{seed}", "0"))
+    assert (src / "model.zip").is_file() and (src / "config.yaml").is_file()
+    assert cfg["env_kwargs"]["Ra"] > 1e4 and cfg["vecnormalize"]["training"] is False
+    env = gym.make("RBCSuppress-v0", **{k: v for k, v in cfg["env_kwargs"].items() if k != "Ra"})
+    assert trained_sensor_heights(src) == tuple(env.unwrapped.config.sensor_heights)
+
+
 def test_shipped_specialists_of_another_ra_are_left_out():
     """A shipped learner whose training named an Ra (a curriculum stage) joins only benchmarks of
     envs at that Ra; learners trained at the id's default run at any Ra."""
