@@ -191,32 +191,33 @@ def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
 NINE = ",".join(f"{0.1 * i:.1f}" for i in range(1, 10))
 
 
-def test_shipped_nine_plane_learners_hold_4e4_from_the_rolls_along_the_route(ramp, tmp_path):
+def test_shipped_nine_plane_learners_hold_4p5e4_from_the_rolls_along_the_route(ramp, tmp_path):
     """The shipped chain of nine-plane learners (training seed 2 of 3: PPO at 1e4 from the rolls,
     at 1.5e4 and 2e4 from small perturbations, the last with the log-quadratic reward, then ARS
-    from that law at 2.25e4, from that at 2.5e4, at 3e4 and, with smaller search steps, at 4e4;
-    docs/learners.md), switched by Ra along the report's route with the plane means of their
-    readings removed, holds conduction from the rolls to 4e4 (the 4e4 law at 3.5e4 as well); on
+    from that law at 2.25e4, from that at 2.5e4, at 3e4 and, with smaller search steps, at 4e4 and
+    4.5e4; docs/learners.md), switched by Ra along the report's route with the plane means of
+    their readings removed, holds conduction from the rolls to 4.5e4 (the 4e4 law at 3.5e4 as well); on
     the raw readings it is lost at the first Ra step.  Measured 2026-12-25: KE / KE_0 2.2e-12,
-    1.2e-15, 3.2e-15, 1.7e-15, 2.2e-15, 2.2e-15, 5.2e-15, 1.0e-14 at the stages' ends (Nu - 1
-    3.1e-14 at the end, KE rate -4.4; the last values a floor of the policies' float32
-    arithmetic), raw 1.8e-10 then 0.18.  Each learner's own law is linearly stable at its Ra
-    (PPO at 2e4 -4.2, ARS at 2.25e4 -16.1, at 2.5e4 -19.1, at 3e4 -26.8, at 4e4 -10.6 per
-    diffusion time) where the one it continued grows (the 1.5e4 learner +15.0 at 2e4, the 2.25e4
-    one +7.5 at 2.5e4, the 2.5e4 one +6.4 at 3e4, the 3e4 one +2.7 at 4e4).  About 35 s."""
+    1.2e-15, 3.2e-15, 1.7e-15, 2.2e-15, 2.2e-15, 5.2e-15, 3.5e-13, 3.8e-14 at the stages' ends
+    (Nu - 1 5.3e-14 at the end, KE rate -2.2; the last values about a floor of the policies'
+    float32 arithmetic), raw 1.8e-10 then 0.18.  Each learner's own law is linearly stable at its Ra
+    (PPO at 2e4 -4.2, ARS at 2.25e4 -16.1, at 2.5e4 -19.1, at 3e4 -26.8, at 4e4 -10.6, at 4.5e4 -0.9
+    per diffusion time) where the one it continued grows (the 1.5e4 learner +15.0 at 2e4, the 2.25e4
+    one +7.5 at 2.5e4, the 2.5e4 one +6.4 at 3e4, the 3e4 one +2.7 at 4e4, the 4e4 one +24.1 at 4.5e4).  About 10 s."""
     from flowenvs.benchmark import SHIPPED_MODELS
     from flowenvs.controllers import ProportionalController
     from flowenvs.controllers.sb3_agent import SB3Agent
 
     root = SHIPPED_MODELS / "RBCSuppress-v0"
     names = {1e4: "ppo9-local-seed2", 1.5e4: "ppo9-ra15k-seed2", 2e4: "ppo9-ra20k-seed2", 2.25e4: "ars9-ra22k-seed2",
-             2.5e4: "ars9-ra25k-seed2", 3e4: "ars9-ra30k-seed0", 3.5e4: "ars9-ra40k-seed1", 4e4: "ars9-ra40k-seed1"}
+             2.5e4: "ars9-ra25k-seed2", 3e4: "ars9-ra30k-seed0", 3.5e4: "ars9-ra40k-seed1", 4e4: "ars9-ra40k-seed1",
+             4.5e4: "ars9-ra45k-seed2"}
     chain = ",".join(f"{ra:g}={root / name}" for ra, name in names.items())
-    out = ramp.main(["--ra", "1e4,1.5e4,2e4,2.25e4,2.5e4,3e4,3.5e4,4e4", "--dt", "4e-4", "--cases", "",
+    out = ramp.main(["--ra", "1e4,1.5e4,2e4,2.25e4,2.5e4,3e4,3.5e4,4e4,4.5e4", "--dt", "4e-4", "--cases", "",
                      "--sensor-heights", NINE, "--schedule-models", chain, "--out", str(tmp_path)])
     (raw,) = [c for n, c in out["cases"].items() if not n.endswith("removed")]
     (flat,) = [c for n, c in out["cases"].items() if n.endswith("plane means removed")]
-    assert flat["held_to"] == 4e4 and flat["stages"][-1]["held_map"]
+    assert flat["held_to"] == 4.5e4 and flat["stages"][-1]["held_map"]
     assert flat["stages"][-1]["ke"] < 1e-13 and abs(flat["stages"][-1]["dnu"]) < 1e-12
     assert raw["held_to"] == 1e4 and not raw["stages"][1]["held"]
 
@@ -224,7 +225,8 @@ def test_shipped_nine_plane_learners_hold_4e4_from_the_rolls_along_the_route(ram
     rate = {}
     for name, ra in (("ppo9-ra15k-seed2", 2e4), ("ppo9-ra20k-seed2", 2e4), ("ars9-ra22k-seed2", 2.25e4),
                      ("ars9-ra22k-seed2", 2.5e4), ("ars9-ra25k-seed2", 2.5e4), ("ars9-ra25k-seed2", 3e4),
-                     ("ars9-ra30k-seed0", 3e4), ("ars9-ra30k-seed0", 4e4), ("ars9-ra40k-seed1", 4e4)):
+                     ("ars9-ra30k-seed0", 3e4), ("ars9-ra30k-seed0", 4e4), ("ars9-ra40k-seed1", 4e4),
+                     ("ars9-ra40k-seed1", 4.5e4), ("ars9-ra45k-seed2", 4.5e4)):
         env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
                        sensor_heights=heights)
         rate[name, ra] = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))[1].max()
@@ -237,6 +239,8 @@ def test_shipped_nine_plane_learners_hold_4e4_from_the_rolls_along_the_route(ram
     assert rate["ars9-ra30k-seed0", 3e4] == pytest.approx(-26.8, abs=0.1)
     assert rate["ars9-ra30k-seed0", 4e4] == pytest.approx(2.7, abs=0.1)
     assert rate["ars9-ra40k-seed1", 4e4] == pytest.approx(-10.6, abs=0.1)
+    assert rate["ars9-ra40k-seed1", 4.5e4] == pytest.approx(24.1, abs=0.1)
+    assert rate["ars9-ra45k-seed2", 4.5e4] == pytest.approx(-0.9, abs=0.1)
 
 
 def test_float64_readings_are_the_plants_and_float32_their_rounding():
