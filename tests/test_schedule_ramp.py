@@ -194,16 +194,17 @@ NINE = ",".join(f"{0.1 * i:.1f}" for i in range(1, 10))
 def test_shipped_nine_plane_learners_hold_4p5e4_from_the_rolls_along_the_route(ramp, tmp_path):
     """The shipped chain of nine-plane learners (training seed 2 of 3: PPO at 1e4 from the rolls,
     at 1.5e4 and 2e4 from small perturbations, the last with the log-quadratic reward, then ARS
-    from that law at 2.25e4, from that at 2.5e4, at 3e4 and, with smaller search steps, at 4e4 and
-    4.5e4; docs/learners.md), switched by Ra along the report's route with the plane means of
-    their readings removed, holds conduction from the rolls to 4.5e4 (the 4e4 law at 3.5e4 as well); on
-    the raw readings it is lost at the first Ra step.  Measured 2026-12-25: KE / KE_0 2.2e-12,
-    1.2e-15, 3.2e-15, 1.7e-15, 2.2e-15, 2.2e-15, 5.2e-15, 3.5e-13, 3.8e-14 at the stages' ends
-    (Nu - 1 5.3e-14 at the end, KE rate -2.2; the last values about a floor of the policies'
-    float32 arithmetic), raw 1.8e-10 then 0.18.  Each learner's own law is linearly stable at its Ra
-    (PPO at 2e4 -4.2, ARS at 2.25e4 -16.1, at 2.5e4 -19.1, at 3e4 -26.8, at 4e4 -10.6, at 4.5e4 -0.9
-    per diffusion time) where the one it continued grows (the 1.5e4 learner +15.0 at 2e4, the 2.25e4
-    one +7.5 at 2.5e4, the 2.5e4 one +6.4 at 3e4, the 3e4 one +2.7 at 4e4, the 4e4 one +24.1 at 4.5e4).  About 10 s."""
+    from that law at 2.25e4, from that at 2.5e4, at 3e4 and, with smaller search steps, at 4e4
+    and 4.5e4; docs/learners.md), switched by Ra along the report's route with the plane means
+    of their readings removed, holds conduction from the rolls to 4.5e4 (the 4e4 law at 3.5e4
+    as well); on the raw readings it is lost at the first Ra step.  Measured 2026-12-25:
+    KE / KE_0 2.2e-12, 1.2e-15, 3.2e-15, 1.7e-15, 2.2e-15, 2.2e-15, 5.2e-15, 3.5e-13, 3.8e-14
+    at the stages' ends (Nu - 1 5.3e-14 at the end, KE rate -2.2; the last values about a floor
+    of the policies' float32 arithmetic), raw 1.8e-10 then 0.18.  Each learner's own law is
+    linearly stable at its Ra (PPO at 2e4 -4.2, ARS at 2.25e4 -16.1, at 2.5e4 -19.1, at 3e4
+    -26.8, at 4e4 -10.6, at 4.5e4 -0.9 per diffusion time) where the one it continued grows
+    (the 1.5e4 learner +15.0 at 2e4, the 2.25e4 one +7.5 at 2.5e4, the 2.5e4 one +6.4 at 3e4,
+    the 3e4 one +2.7 at 4e4, the 4e4 one +24.1 at 4.5e4).  About 10 s."""
     from flowenvs.benchmark import SHIPPED_MODELS
     from flowenvs.controllers import ProportionalController
     from flowenvs.controllers.sb3_agent import SB3Agent
