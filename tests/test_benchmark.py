@@ -454,11 +454,11 @@ def test_ars_warm_started_from_a_linear_ppo_learner_acts_as_it_does():
     model = ARS("LinearPolicy", venv, seed=0, device="cpu", policy_kwargs={"with_bias": True}, zero_policy=False)
     rec = train.warm_start(model, venv, src, "ars")
     assert rec["path"] == str(src)
-    # ARS perturbs and updates its own vector of the parameters: it must be the loaded law's
-    np.testing.assert_array_equal(model.weights.numpy()[:9], old_weights := PPO.load(
-        str(src / "model.zip"), device="cpu").policy.state_dict()["action_net.weight"].numpy().ravel())
-    assert np.abs(old_weights).max() > 0.1
     old = PPO.load(str(src / "model.zip"), device="cpu")
+    # ARS perturbs and updates its own vector of the parameters: it must be the loaded law's
+    old_weights = old.policy.state_dict()["action_net.weight"].numpy().ravel()
+    np.testing.assert_array_equal(model.weights.numpy()[:9], old_weights)
+    assert np.abs(old_weights).max() > 0.1
     with open(src / "vecnormalize.pkl", "rb") as fh:
         stats = pickle.load(fh)
     obs = (0.005 * np.random.default_rng(1).standard_normal((64,) + venv.observation_space.shape)).astype(np.float32)
