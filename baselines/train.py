@@ -116,9 +116,34 @@ def _activation(name):
     return table[name.lower()]
 
 
+SCHEDULED = ("learning_rate", "delta_std", "clip_range")
+"""Hyperparameters that may be given as a schedule (SB3 takes a float or a function of the
+remaining progress for these)."""
+
+
+def schedule(value, key: str = "learning_rate"):
+    """A float, or ``{linear: [start, end]}``: SB3's ``LinearSchedule`` from ``start`` at the
+    beginning of training to ``end`` at its end (for example ARS's ``learning_rate`` and
+    ``delta_std``: large steps away from the source law, small ones near the optimum)."""
+    if not isinstance(value, dict):
+        return value
+    from stable_baselines3.common.utils import LinearSchedule
+
+    if set(value) != {"linear"} or len(value["linear"]) != 2:
+        raise ValueError(f"{key}: a schedule is {{linear: [start, end]}}, got {value!r}")
+    start, end = (float(v) for v in value["linear"])
+    if not (np.isfinite(start) and np.isfinite(end) and start > 0 and end > 0):
+        raise ValueError(f"{key}: the linear schedule's start and end must be positive, got {value!r}")
+    return LinearSchedule(start, end, 1.0)
+
+
 def build_hyperparams(hp: dict, action_space) -> dict:
-    """YAML hyperparameters -> SB3 constructor kwargs (activation by name, action noise)."""
+    """YAML hyperparameters -> SB3 constructor kwargs (activation by name, action noise,
+    :func:`schedule` for the keys of :data:`SCHEDULED`)."""
     hp = copy.deepcopy(hp)
+    for key in SCHEDULED:
+        if key in hp:
+            hp[key] = schedule(hp[key], key)
     pk = hp.get("policy_kwargs")
     if pk and "activation_fn" in pk:
         pk["activation_fn"] = _activation(pk["activation_fn"])

@@ -332,6 +332,29 @@ def test_off_policy_configs_build_and_train(algo, tmp_path):
         assert len(lines) >= 2 * n_delta and len(lines) % (2 * n_delta) == 0
 
 
+def test_ars_takes_linear_schedules_of_its_step_and_noise():
+    """``learning_rate`` / ``delta_std`` as ``{linear: [start, end]}``: ARS's schedules run from
+    start (progress remaining 1) to end (0), linearly; a malformed schedule is refused."""
+    pytest.importorskip("sb3_contrib")
+    from sb3_contrib import ARS
+
+    from flowenvs.envs.sb3 import make_sb3_vec_env
+
+    train = _train_module()
+    venv = make_sb3_vec_env("RBCLinear-v0", num_envs=1)
+    hp = train.build_hyperparams({"learning_rate": {"linear": [0.06, 0.006]}, "delta_std": {"linear": [0.05, 0.01]},
+                                  "n_delta": 2}, venv.action_space)
+    model = ARS("LinearPolicy", venv, seed=0, **hp)
+    for remaining, lr, std in ((1.0, 0.06, 0.05), (0.5, 0.033, 0.03), (0.0, 0.006, 0.01)):
+        assert model.lr_schedule(remaining) == pytest.approx(lr, rel=1e-12)
+        assert model.delta_std_schedule(remaining) == pytest.approx(std, rel=1e-12)
+    assert train.build_hyperparams({"learning_rate": 0.02}, venv.action_space)["learning_rate"] == 0.02
+    for bad in ({"linear": [0.1]}, {"cosine": [0.1, 0.01]}, {"linear": [0.1, -0.01]}):
+        with pytest.raises(ValueError, match="learning_rate"):
+            train.build_hyperparams({"learning_rate": bad}, venv.action_space)
+    venv.close()
+
+
 def test_ars_common_starts_share_the_start_within_an_update(tmp_path):
     """``common_starts``: all 2 n_delta candidates of one ARS update reset to the same seed (so
     to the same initial states), and the next update to another; without it the starts differ

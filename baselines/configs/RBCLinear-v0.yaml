@@ -4,7 +4,8 @@
 # section per algorithm.  In a section, `timesteps`, `num_envs`, `vecnormalize` and
 # `env_kwargs` override the defaults; every other key goes to the SB3 constructor
 # (policy_kwargs.activation_fn by name: tanh, relu, elu, leaky_relu; TD3/SAC
-# action_noise as {type: normal|ornstein_uhlenbeck, sigma: S}).  `vecnormalize: false`
+# action_noise as {type: normal|ornstein_uhlenbeck, sigma: S}; learning_rate, clip_range and
+# ARS's delta_std also as {linear: [start, end]}, a schedule over training).  `vecnormalize: false`
 # trains without it; its `gamma` defaults to the algorithm's.  `init_from: DIR` (top level
 # or in a section; relative to this file, `{seed}` replaced by the training seed) starts
 # the policy and its normalisation statistics from an earlier run (train.py's warm_start).
