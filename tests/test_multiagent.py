@@ -43,7 +43,10 @@ def test_3d_windows_and_assembly_round_trip():
     np.testing.assert_array_equal(w[0, k, :, 1, 1], obs[0, :, 2, 5])
     np.testing.assert_array_equal(w[0, k, :, 0, 2], obs[0, :, 1, 6])
     a = np.random.default_rng(1).uniform(-1, 1, (1, 64))
-    np.testing.assert_array_equal(view.assemble(a), a.reshape(1, 8, 8).astype(np.float32))
+    np.testing.assert_array_equal(view.assemble(a), a.reshape(1, 8, 8))  # float64 actions stay float64
+    a32 = view.assemble(a.astype(np.float32))
+    assert a32.dtype == np.float32
+    np.testing.assert_array_equal(a32, a.reshape(1, 8, 8).astype(np.float32))
 
 
 def test_channel_upper_wall_is_mirrored():
@@ -238,7 +241,10 @@ def test_local_gains_are_the_linear_policy_in_physical_units(tmp_path):
     var = np.array([0.04, 0.25, 0.09])
     rms.mean, rms.var = np.array([0.01, -0.02, 0.03]).reshape(rms.mean.shape), var.reshape(rms.var.shape)
     expect = -w * 1.5 / np.sqrt(var + agent.obs_normalizer.epsilon)
-    np.testing.assert_allclose(agent.local_gains(env), expect, rtol=1e-4)  # float32 policy
+    np.testing.assert_allclose(agent.local_gains(env), expect, rtol=1e-6)  # float64 (SB3Agent.affine_law)
+    agent.use_affine = False
+    np.testing.assert_allclose(agent.local_gains(env), expect, rtol=1e-4)  # through torch: float32
+    agent.use_affine = True
     agent.model.policy.action_net.bias.data.fill_(1.0)
     with pytest.raises(ValueError, match="at the bound"):
         agent.local_gains(env)
@@ -250,6 +256,62 @@ def test_local_gains_are_the_linear_policy_in_physical_units(tmp_path):
                 config_path=tmp_path / "w3.yaml", progress=False, eval_episodes=1)
     with pytest.raises(ValueError, match="not one gain per sensor row"):
         SB3Agent.load(tmp_path / "w3", env=env).local_gains(env)
+
+
+@pytest.mark.parametrize("name", ["ars9-ra45k-seed2", "ppo9-local-seed2"])
+def test_affine_policies_act_in_float64(name):
+    """A shipped linear law (ARS's linear policy; a PPO actor without hidden layers) acts in
+    float64: the same actions as torch's float32 policy to float32 rounding, and on readings
+    12 orders below those of the rolls the response ``W (y - m) / sqrt(s2 + eps)`` of the
+    closed form, exactly, where torch's float32 arithmetic around the action at zero readings
+    (0.7 of the bound for the ARS law) loses it."""
+    pytest.importorskip("stable_baselines3")
+    from flowenvs.benchmark import SHIPPED_MODELS
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    env = gym.make("RBCSuppress-v0", Ra=1e4, initial_state="modes", sensor_heights=[0.1 * i for i in range(1, 10)])
+    agent = SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / name, env=env)
+    W, b = agent.affine_law()
+    assert W.shape == (1, 9) and W.dtype == np.float64
+    obs, _ = env.reset(seed=0)
+    a64 = agent.predict(obs)[0]
+    agent.use_affine = False
+    a32 = agent.predict(obs)[0]
+    assert a64.dtype == np.float64 and a32.dtype == np.float32
+    np.testing.assert_allclose(a64, a32, atol=3e-7)
+
+    rms, eps = agent.obs_normalizer.obs_rms, agent.obs_normalizer.epsilon
+    y = np.zeros(obs.shape, np.float32)
+    y[4] = 1e-10  # the mid plane, uniform over the points
+    expect = W[0, 4] * float(y[4, 0]) / np.sqrt(rms.var.ravel()[4] + eps)
+    responses = []
+    for affine in (True, False):
+        agent.use_affine = affine
+        agent.reset()
+        zero = np.asarray(agent.predict(np.zeros_like(y))[0], dtype=float)
+        agent.reset()
+        responses.append(np.asarray(agent.predict(y)[0], dtype=float) - zero)
+    np.testing.assert_allclose(responses[0], expect, rtol=1e-7)
+    assert np.abs(responses[1] - expect).max() > 0.1 * abs(expect)
+
+
+def test_a_policy_with_hidden_layers_acts_through_torch():
+    """An MLP actor is not affine: no float64 law, its actions are SB3's (float32)."""
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+
+    from flowenvs.controllers.sb3_agent import SB3Agent
+    from flowenvs.envs.sb3 import make_sb3_vec_env
+
+    venv = make_sb3_vec_env("RBCLinear-v0", num_envs=1)
+    for arch, affine in (([8], False), ([], True)):
+        agent = SB3Agent(PPO("MlpPolicy", venv, seed=0, policy_kwargs={"net_arch": {"pi": arch, "vf": [8]}}))
+        assert (agent.affine_law() is not None) == affine
+        obs = venv.reset()
+        a = agent.predict(obs)[0]
+        assert a.dtype == (np.float64 if affine else np.float32)
+        np.testing.assert_allclose(a, agent.model.predict(obs, deterministic=True)[0], atol=3e-7)
+    venv.close()
 
 
 LEARN_STEPS = 1_600_000  # SB3 steps (32 agents x 8 members per plant step): 6.25e3 env steps

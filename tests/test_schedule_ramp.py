@@ -197,10 +197,11 @@ def test_shipped_nine_plane_learners_hold_4p5e4_from_the_rolls_along_the_route(r
     from that law at 2.25e4, from that at 2.5e4, at 3e4 and, with smaller search steps, at 4e4
     and 4.5e4; docs/learners.md), switched by Ra along the report's route with the plane means
     of their readings removed, holds conduction from the rolls to 4.5e4 (the 4e4 law at 3.5e4
-    as well); on the raw readings it is lost at the first Ra step.  Measured 2026-12-25:
-    KE / KE_0 2.2e-12, 1.2e-15, 3.2e-15, 1.7e-15, 2.2e-15, 2.2e-15, 5.2e-15, 3.5e-13, 3.8e-14
-    at the stages' ends (Nu - 1 5.3e-14 at the end, KE rate -2.2; the last values about a floor
-    of the policies' float32 arithmetic), raw 1.8e-10 then 0.18.  Each learner's own law is
+    as well); on the raw readings it is lost at the first Ra step.  Measured 2026-12-25, the
+    linear policies acting in float64 (SB3Agent.affine_law): KE / KE_0 2.2e-12, 1.7e-15, 8.1e-15,
+    1.9e-15, 1.0e-16, 5.4e-16, 8.9e-16, 6.1e-14, 3.3e-17 at the stages' ends (Nu - 1 4.4e-15 at
+    the end, KE rate -3.1; through torch's float32 the last values sat on a floor, 3.8e-14 and
+    5.3e-14, rate -2.2), raw 1.8e-10 then 0.18.  Each learner's own law is
     linearly stable at its Ra (PPO at 2e4 -4.2, ARS at 2.25e4 -16.1, at 2.5e4 -19.1, at 3e4
     -26.8, at 4e4 -10.6, at 4.5e4 -0.9 per diffusion time) where the one it continued grows
     (the 1.5e4 learner +15.0 at 2e4, the 2.25e4 one +7.5 at 2.5e4, the 2.5e4 one +6.4 at 3e4,
@@ -219,7 +220,8 @@ def test_shipped_nine_plane_learners_hold_4p5e4_from_the_rolls_along_the_route(r
     (raw,) = [c for n, c in out["cases"].items() if not n.endswith("removed")]
     (flat,) = [c for n, c in out["cases"].items() if n.endswith("plane means removed")]
     assert flat["held_to"] == 4.5e4 and flat["stages"][-1]["held_map"]
-    assert flat["stages"][-1]["ke"] < 1e-13 and abs(flat["stages"][-1]["dnu"]) < 1e-12
+    assert flat["stages"][-1]["ke"] < 1e-16 and abs(flat["stages"][-1]["dnu"]) < 1e-14
+    assert flat["stages"][-1]["ke_rate"] < -2.0
     assert raw["held_to"] == 1e4 and not raw["stages"][1]["held"]
 
     heights = tuple(float(z) for z in NINE.split(","))

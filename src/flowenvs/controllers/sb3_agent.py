@@ -11,6 +11,12 @@ A results folder written by ``baselines/train.py`` holds ``model.zip``,
 ``vecnormalize.pkl`` and ``config.yaml`` (with the algorithm); :meth:`SB3Agent.load`
 takes the folder or the ``model.zip`` path.  stable-baselines3 is imported only on
 loading (the ``rl`` extra).
+
+A policy that is affine in its observation (ARS's linear policy, a PPO or A2C actor without
+hidden layers, deterministic) acts in float64 here, its observation normalisation and clips
+included (:meth:`SB3Agent.affine_law`): the float32 arithmetic of torch would bound what it can
+resolve near the state it holds (about 1e-7 of its action at zero readings), and a learned law
+that holds conduction would stop seeing perturbations below that and drift on them.
 """
 
 from __future__ import annotations
@@ -71,6 +77,10 @@ class SB3Agent:
         self.obs_shape = tuple(model.observation_space.shape)
         self.action_shape = tuple(model.action_space.shape)
         self.action_gain = 1.0
+        self.use_affine = True
+        """Let an affine policy act in float64 (:meth:`affine_law`); False: always through torch."""
+        self._affine = None  # the policy's linear layer, when it acts as an affine law
+        self._affine_checked = False
 
     ACTION_BOUNDS = ("a_max", "theta_max")
     """Env settings that turn the normalised action into a physical one (wall velocity,
@@ -91,7 +101,89 @@ class SB3Agent:
     def _scale(self, action):
         if self.action_gain == 1.0:
             return action
-        return np.clip(np.asarray(action, dtype=np.float32) * np.float32(self.action_gain), -1.0, 1.0)
+        a = np.asarray(action)
+        if a.dtype != np.float64:
+            return np.clip(a.astype(np.float32) * np.float32(self.action_gain), -1.0, 1.0)
+        return np.clip(a * self.action_gain, -1.0, 1.0)
+
+    def affine_law(self):
+        """``(W, b)`` (float64, the policy's present parameters) when the deterministic policy is
+        an affine map of the normalised observation, ``action = clip(W o + b)`` with ``o`` the
+        observation normalised and clipped as ``VecNormalize`` does: ARS's linear policy (no tanh),
+        a PPO or A2C actor without hidden layers (no state-dependent exploration).  Else ``None``
+        (the policy then acts through torch, in float32).  Whether it is affine is decided once,
+        from the layers and a check against the policy's own float32 actions on random
+        observations (to float32 rounding); a mismatch means the affine form is not used."""
+        if not self.use_affine:
+            return None
+        if not self._affine_checked:
+            self._affine_checked = True
+            net = self._affine_layer()
+            if net is not None:
+                o = np.random.default_rng(0).standard_normal((16,) + tuple(self.model.observation_space.shape))
+                want = np.asarray(self.model.predict(o.astype(np.float32), deterministic=True)[0], dtype=np.float64)
+                got = self._affine_act(self._parameters(net), o)
+                if np.abs(got - want).max() <= 1e-5 * max(1.0, np.abs(want).max()):
+                    self._affine = net
+        return None if self._affine is None else self._parameters(self._affine)
+
+    @staticmethod
+    def _parameters(net):
+        W = net.weight.detach().cpu().numpy().astype(np.float64)
+        return W, (np.zeros(W.shape[0]) if net.bias is None else net.bias.detach().cpu().numpy().astype(np.float64))
+
+    def _affine_layer(self):
+        """The policy's one linear layer from observations to actions, or None."""
+        import torch.nn as nn
+        from gymnasium import spaces
+
+        m, pol = self.model, getattr(self.model, "policy", None)
+        if pol is None or not isinstance(m.action_space, spaces.Box) or not isinstance(m.observation_space, spaces.Box):
+            return None
+        if getattr(pol, "squash_output", False) or getattr(pol, "use_sde", False) or hasattr(pol, "lstm_actor"):
+            return None
+        if type(getattr(pol, "features_extractor", None)).__name__ != "FlattenExtractor":
+            return None
+        net = getattr(pol, "action_net", None)
+        if hasattr(pol, "mlp_extractor"):  # PPO / A2C: latent_pi -> action_net
+            if len(list(pol.mlp_extractor.policy_net.children())) != 0:
+                return None
+        elif type(pol).__name__.startswith("ARS"):
+            layers = list(net.children()) if isinstance(net, nn.Sequential) else [net]
+            if len(layers) != 1:
+                return None
+            net = layers[0]
+        else:
+            return None
+        return net if isinstance(net, nn.Linear) else None
+
+    def _affine_act(self, law, obs):
+        """``law`` on observations already normalised, ``(B, *obs_shape)`` float64."""
+        W, b = law
+        space = self.model.action_space
+        a = obs.reshape(obs.shape[0], -1) @ W.T + b
+        return np.clip(a, space.low.astype(np.float64), space.high.astype(np.float64)).reshape(
+            (obs.shape[0],) + tuple(space.shape))
+
+    def _normalize64(self, obs):
+        """``VecNormalize.normalize_obs`` in float64."""
+        vn = self.obs_normalizer
+        obs = np.asarray(obs, dtype=np.float64)
+        if vn is None or not getattr(vn, "norm_obs", True):
+            return obs
+        return np.clip((obs - vn.obs_rms.mean) / np.sqrt(vn.obs_rms.var + vn.epsilon), -vn.clip_obs, vn.clip_obs)
+
+    def _policy_actions(self, obs, state=None, episode_start=None, deterministic=True):
+        """The model's actions on raw (batched) observations: float64 through :meth:`affine_law`
+        for a deterministic affine policy, else SB3's ``predict`` (float32)."""
+        law = self.affine_law() if deterministic and state is None else None
+        if law is not None:
+            return self._affine_act(law, self._normalize64(obs)), None
+        obs = np.asarray(obs, dtype=np.float32)
+        if self.obs_normalizer is not None:
+            obs = self.obs_normalizer.normalize_obs(obs).astype(np.float32)
+        action, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+        return np.asarray(action, dtype=np.float32), state
 
     # ---------------------------------------------------------------- loading
     @classmethod
@@ -164,12 +256,13 @@ class SB3Agent:
         """Agents keep no memory between episodes (recurrent state goes through ``state``)."""
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        """SB3 ``predict`` on raw env observations (normalised here if trained so)."""
-        obs = np.asarray(observation, dtype=np.float32)
-        if self.obs_normalizer is not None:
-            obs = self.obs_normalizer.normalize_obs(obs).astype(np.float32)
-        action, state = self.model.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
-        return self._scale(np.asarray(action, dtype=np.float32)), state
+        """SB3 ``predict`` on raw env observations (normalised here if trained so; an affine
+        policy in float64, :meth:`affine_law`)."""
+        obs = np.asarray(observation)
+        if obs.shape == self.obs_shape and deterministic and state is None and self.affine_law() is not None:
+            return self._scale(self._policy_actions(obs[None])[0][0]), None
+        action, state = self._policy_actions(obs, state, episode_start, deterministic)
+        return self._scale(action), state
 
     def __call__(self, obs):
         return self.predict(obs)[0]
@@ -280,8 +373,6 @@ class SharedPolicyAgent(SB3Agent):
                 self.view.reset_history(obs, members=np.flatnonzero(start))
         rows = self.view.agent_obs()
         flat = rows.reshape((-1,) + rows.shape[2:])
-        if self.obs_normalizer is not None:
-            flat = self.obs_normalizer.normalize_obs(flat).astype(np.float32)
-        a, _ = self.model.predict(flat, deterministic=deterministic)
+        a, _ = self._policy_actions(flat, deterministic=deterministic)
         action = self._scale(self.view.assemble(np.asarray(a).reshape(B, -1)))
         return (action[0] if single else action), state

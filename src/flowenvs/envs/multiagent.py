@@ -253,9 +253,11 @@ class LocalView:
 
     # ---------------------------------------------------------------- actions, rewards
     def assemble(self, actions: np.ndarray) -> np.ndarray:
-        """Agents' actions ``(B, n_agents)`` -> the env's actions ``(B, *action_shape)``."""
-        a = np.asarray(actions, dtype=np.float32).reshape(-1, self.n_agents)
-        out = np.zeros((a.shape[0],) + self.action_shape, dtype=np.float32)
+        """Agents' actions ``(B, n_agents)`` -> the env's actions ``(B, *action_shape)`` (float32,
+        float64 where the actions are)."""
+        a = np.asarray(actions)
+        a = a.astype(np.float64 if a.dtype == np.float64 else np.float32).reshape(-1, self.n_agents)
+        out = np.zeros((a.shape[0],) + self.action_shape, dtype=a.dtype)
         for g, (index, _, _, asign) in enumerate(self.layout.groups):
             part = asign * a[:, g * self.points : (g + 1) * self.points].reshape((-1,) + self.spatial)
             out[(slice(None),) + tuple(index)] = part
