@@ -218,7 +218,8 @@ def test_every_id_has_a_training_config(env_id):
             assert (hp["n_steps"] * rows) % hp["batch_size"] == 0
 
 
-@pytest.mark.parametrize("name,algo", [("RBCSuppress-v0-ra15k", "ppo"), ("RBCSuppress-v0-ars9", "ars")])
+@pytest.mark.parametrize("name,algo", [("RBCSuppress-v0-ra15k", "ppo"), ("RBCSuppress-v0-ars9", "ars"),
+                                       ("RBCSuppress-v0-ars9-long", "ars")])
 def test_curriculum_configs_start_from_shipped_models_of_their_env(name, algo):
     """A curriculum stage's config, as its header's command reads it on a checkout: its
     ``init_from`` is a shipped model trained with the sensor planes of the stage's env, whose
