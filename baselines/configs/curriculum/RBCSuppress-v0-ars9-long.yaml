@@ -14,7 +14,9 @@
 #       --config baselines/configs/curriculum/RBCSuppress-v0-ars9-long.yaml --init DIR --out OUT
 #
 # (without --init it starts from ars9-ra45k-seed2, the first of those rounds' source). A further
-# stage: --kw Ra=... and --init DIR.
+# stage: --kw Ra=... and --init DIR; the shipped ars9-ra525k-seed0 is one round of this file with
+# --kw Ra=52500 --init src/flowenvs/models/RBCSuppress-v0/ars9-ra475k-seed2, training seed 0
+# (-4.3 at 5.25e4; seeds 1 and 2 +3.0, +2.2).
 init_from: ../../../src/flowenvs/models/RBCSuppress-v0/ars9-ra45k-seed2
 env_kwargs: {Ra: 47500.0, nx: 64, nz: 33, dt: 4.0e-4, control_interval: 5, episode_time: 1.2, initial_state: modes,
              init_amplitude: 1.0e-4, reward: log_quadratic, control_penalty: 0.0,
