@@ -174,11 +174,14 @@ class SB3Agent:
         return np.clip((obs - vn.obs_rms.mean) / np.sqrt(vn.obs_rms.var + vn.epsilon), -vn.clip_obs, vn.clip_obs)
 
     def _policy_actions(self, obs, state=None, episode_start=None, deterministic=True):
-        """The model's actions on raw (batched) observations: float64 through :meth:`affine_law`
-        for a deterministic affine policy, else SB3's ``predict`` (float32)."""
+        """The model's actions on raw observations (one or a batch): float64 through
+        :meth:`affine_law` for a deterministic affine policy, else SB3's ``predict`` (float32)."""
         law = self.affine_law() if deterministic and state is None else None
         if law is not None:
-            return self._affine_act(law, self._normalize64(obs)), None
+            o = self._normalize64(obs)
+            single = o.shape == tuple(self.model.observation_space.shape)
+            a = self._affine_act(law, o[None] if single else o)
+            return (a[0] if single else a), None
         obs = np.asarray(obs, dtype=np.float32)
         if self.obs_normalizer is not None:
             obs = self.obs_normalizer.normalize_obs(obs).astype(np.float32)
@@ -258,10 +261,7 @@ class SB3Agent:
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3 ``predict`` on raw env observations (normalised here if trained so; an affine
         policy in float64, :meth:`affine_law`)."""
-        obs = np.asarray(observation)
-        if obs.shape == self.obs_shape and deterministic and state is None and self.affine_law() is not None:
-            return self._scale(self._policy_actions(obs[None])[0][0]), None
-        action, state = self._policy_actions(obs, state, episode_start, deterministic)
+        action, state = self._policy_actions(np.asarray(observation), state, episode_start, deterministic)
         return self._scale(action), state
 
     def __call__(self, obs):
