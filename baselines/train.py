@@ -314,7 +314,8 @@ def _make_vec(env_id: str, n_envs: int, kwargs: dict, multiagent: dict | None):
     return make_sb3_vec_env(env_id, num_envs=n_envs, **kwargs)
 
 
-def warm_start(model, venv, source: str | Path, algo: str, std: float | None = None) -> dict:
+def warm_start(model, venv, source: str | Path, algo: str, std: float | None = None,
+               multiagent: dict | None = None) -> dict:
     """Start ``model`` from the policy of an earlier run (a curriculum: for example the
     learner trained at Ra 1e4 continued at 1.5e4).
 
@@ -329,9 +330,13 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     source's very law.  ``std``: the exploration (the action std of a Gaussian policy, PPO's
     ``log_std``) to restart from instead of the source's; a converged source has little left
     (PPO then moves its mean by a fraction of that std per update: a few 1e-3 of the action
-    bound).  Returns the record kept in ``config.yaml``: the source's path, env kwargs, budget
+    bound).  ``multiagent``: this run's shared-policy settings; a linear law may then start from a
+    source of a narrower sensor window (the same rows and history): its weights at the window's
+    centre, zeros beside, the new points' normalisation that of the centre (:func:`_window_widening`),
+    so the wider law starts as the source's and the search can use the neighbours.  Returns the record kept in ``config.yaml``: the source's path, env kwargs, budget
     (SB3 steps, env steps, wall time), seed and evaluation, ``std``, and the source's own
-    ``init_from`` (so the chain of a curriculum and its whole budget stay on record)."""
+    ``init_from`` (so the chain of a curriculum and its whole budget stay on record), and
+    ``window`` (the source's and this run's) where the window was widened."""
     import pickle
 
     import yaml
@@ -347,10 +352,13 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     from stable_baselines3 import PPO
 
     old = (PPO if linear_ppo_to_ars else type(model)).load(str(src / "model.zip"), device=model.device)
-    for what in ("observation_space", "action_space"):
-        a, b = getattr(old, what), getattr(model, what)
-        if a.shape != b.shape:
-            raise ValueError(f"init_from: {src} has the {what} shape {a.shape}, this run {b.shape}")
+    if old.action_space.shape != model.action_space.shape:
+        raise ValueError(f"init_from: {src} has the action_space shape {old.action_space.shape}, "
+                         f"this run {model.action_space.shape}")
+    widen = None
+    if old.observation_space.shape != model.observation_space.shape:
+        widen = _window_widening(src, rec.get("multiagent"), multiagent, old.observation_space.shape,
+                                 model.observation_space.shape)
     mine, theirs = model.policy.state_dict(), old.policy.state_dict()
     if linear_ppo_to_ars:  # a linear PPO actor (net_arch pi: []) is ARS's linear policy with a bias
         if any(k.startswith("mlp_extractor.policy_net") for k in theirs):
@@ -360,6 +368,11 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
             raise ValueError("init_from: an ARS run from a PPO source needs the linear policy with a bias "
                              "(policy: LinearPolicy, policy_kwargs: {with_bias: true})")
         theirs = {"action_net.0.weight": theirs["action_net.weight"], "action_net.0.bias": theirs["action_net.bias"]}
+    if widen is not None:
+        if set(mine) != {"action_net.0.weight", "action_net.0.bias"}:
+            raise ValueError(f"init_from: {src} has a wider window than this run's only for a linear law "
+                             "(ARS's LinearPolicy, or a PPO actor without hidden layers into it)")
+        theirs = dict(theirs, **{"action_net.0.weight": widen(theirs["action_net.0.weight"], fill=0.0)})
     if set(mine) != set(theirs) or any(mine[k].shape != theirs[k].shape for k in mine):
         raise ValueError(f"init_from: the policy of {src} does not match this run's (another policy or net_arch)")
     model.policy.load_state_dict(theirs)
@@ -382,13 +395,65 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     if vn_path.is_file():
         with open(vn_path, "rb") as fh:
             stats = pickle.load(fh)
+        if widen is not None and stats.obs_rms.mean.size == int(np.prod(old.observation_space.shape)):
+            stats.obs_rms.mean = widen(stats.obs_rms.mean, fill=None).reshape(venv.obs_rms.mean.shape)
+            stats.obs_rms.var = widen(stats.obs_rms.var, fill=None).reshape(venv.obs_rms.var.shape)
         if stats.obs_rms.mean.shape != venv.obs_rms.mean.shape:
             raise ValueError(f"init_from: {src}'s observation statistics have the shape "
                              f"{stats.obs_rms.mean.shape}, this run's {venv.obs_rms.mean.shape}")
         venv.obs_rms, venv.ret_rms = copy.deepcopy(stats.obs_rms), copy.deepcopy(stats.ret_rms)
-    return {"path": str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
-            "env_steps": rec.get("env_steps"), "wall_s": rec.get("wall_s"), "seed": rec.get("seed"),
-            "evaluation": rec.get("evaluation"), "std": std, "init_from": rec.get("init_from")}
+    out = {"path": str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
+           "env_steps": rec.get("env_steps"), "wall_s": rec.get("wall_s"), "seed": rec.get("seed"),
+           "evaluation": rec.get("evaluation"), "std": std, "init_from": rec.get("init_from")}
+    if widen is not None:
+        out["window"] = [int((rec.get("multiagent") or {}).get("window")), int(multiagent["window"])]
+    return out
+
+
+def _window_widening(src, theirs: dict | None, mine: dict | None, shape_old: tuple, shape_new: tuple):
+    """The map of a shared local policy's observation-wise arrays from the source's sensor window to
+    this run's wider one (``init_from`` across windows), or ``ValueError`` where the two runs'
+    observations differ otherwise.
+
+    An agent's observation is ``(history * rows,) + (window,) * d`` (:class:`~flowenvs.envs.multiagent.LocalView`,
+    ``d`` the horizontal directions), the window centred on the agent.  The returned
+    ``widen(array, fill)`` places the source's values at the centre of the wider window: with a
+    ``fill`` (0 for the policy's weights, whose last axis runs over the flat observation: the run
+    starts from the source's very law) the new points get it; with ``fill=None`` (the normalisation
+    statistics, of the observation's shape) they get the value at the centre of the same row:
+    every point of a window sees the same field, shifted."""
+    what = f"init_from: {src} has the observation shape {tuple(shape_old)}, this run {tuple(shape_new)}"
+    if not (theirs and mine):
+        raise ValueError(what)
+    w_old, w_new = int(theirs.get("window") or 0), int(mine.get("window") or 0)
+    d = len(shape_old) - 1
+    same = (int(theirs.get("history", 1)) == int(mine.get("history", 1)) and len(shape_new) == len(shape_old)
+            and d >= 1 and shape_old[0] == shape_new[0])
+    if not (same and w_new > w_old >= 1 and tuple(shape_old[1:]) == (w_old,) * d
+            and tuple(shape_new[1:]) == (w_new,) * d):
+        raise ValueError(what + " (a source may differ only by a narrower sensor window, with the same "
+                         "sensor rows and history)")
+    o = (w_new - w_old) // 2
+    centre = (slice(o, o + w_old),) * d
+
+    def widen(a, fill):
+        t = a.detach().cpu().numpy() if hasattr(a, "detach") else np.asarray(a)
+        lead = t.shape[:-1] if fill is not None else ()  # weights: (out, obs); statistics: the obs shape
+        x = t.reshape(lead + tuple(shape_old))
+        if fill is None:
+            c = x[(Ellipsis, slice(None)) + (slice(w_old // 2, w_old // 2 + 1),) * d]
+            y = np.broadcast_to(c, lead + tuple(shape_new)).copy()
+        else:
+            y = np.full(lead + tuple(shape_new), fill, dtype=t.dtype)
+        y[(Ellipsis, slice(None)) + centre] = x
+        y = y.reshape(lead + (-1,)) if lead else y
+        if hasattr(a, "detach"):
+            import torch
+
+            return torch.as_tensor(y, dtype=a.dtype)
+        return y
+
+    return widen
 
 
 def _common_starts_ars(starts):
@@ -507,7 +572,7 @@ def train(
     source = init_from if init_from is not None else cfg["init_from"]
     if source is not None:
         std = init_std if init_std is not None else cfg["init_std"]
-        init = warm_start(model, venv, str(source).format(seed=seed), algo, std)
+        init = warm_start(model, venv, str(source).format(seed=seed), algo, std, multiagent=ma)
     venv.seed(env_seed)  # after the constructor, which seeds the env with `seed` itself
     bar, curve = make_callbacks(total, progress)
     t0 = time.perf_counter()

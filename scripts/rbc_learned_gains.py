@@ -7,8 +7,9 @@ A learner trained with the shared local linear policy of ``baselines/configs/RBC
 
 one gain per sensor plane (:meth:`~flowenvs.controllers.sb3_agent.SharedPolicyAgent.local_gains`:
 the deterministic policy linearised at zero readings, through its observation normalisation and
-the action bound, in physical units).  For each model this script prints those gains and, at each
-``--ra``, the largest closed-loop growth rate of the law on the DNS's discrete linear model
+the action bound, in physical units; a law of a wider window, window 3 for example, as a stencil
+of three gains per plane, on the readings to the left, at and to the right of the point).  For each
+model this script prints those gains and, at each ``--ra``, the largest closed-loop growth rate of the law on the DNS's discrete linear model
 (:meth:`~flowenvs.controllers.ProportionalController.law_growth`: the model's own training grid, step,
 control interval and sensor planes, at that Ra) and the wavenumber where it is reached.  Below
 zero the law holds conduction against small perturbations at that Ra; how it does from the rolls
@@ -82,8 +83,15 @@ def growth(env, K, Ra: float) -> tuple[float, float]:
 
 
 def law_row(name: str, env_id: str, trained_ra, K, rates: dict) -> dict:
-    return dict(name=name, env=env_id, trained_ra=trained_ra, gains=[round(float(k), 4) for k in K],
+    return dict(name=name, env=env_id, trained_ra=trained_ra, gains=np.round(np.asarray(K, dtype=float), 4).tolist(),
                 growth={f"{ra:g}": [round(s, 3), k] for ra, (s, k) in rates.items()})
+
+
+def gains_text(K) -> str:
+    """``(K1, K2, ...)``; a stencil (a law of a wider window) per plane, ``[left, own, right]``."""
+    if K and isinstance(K[0], list):
+        return "(" + ", ".join("[" + " ".join(f"{k:.2f}" for k in row) + "]" for row in K) + ")"
+    return "(" + ", ".join(f"{k:.2f}" for k in K) + ")"
 
 
 def table(rows: list[dict], ras: list[float]) -> str:
@@ -96,7 +104,7 @@ def table(rows: list[dict], ras: list[float]) -> str:
             lines.append(f"| {r['name']} | {r['env']} | {tr} | {r['note']} |" + " - |" * len(ras))
             continue
         cells = [f"{r['growth'][f'{ra:g}'][0]:+.1f} ({r['growth'][f'{ra:g}'][1]:.3g})" for ra in ras]
-        lines.append(f"| {r['name']} | {r['env']} | {tr} | ({', '.join(f'{k:.2f}' for k in r['gains'])}) | "
+        lines.append(f"| {r['name']} | {r['env']} | {tr} | {gains_text(r['gains'])} | "
                      + " | ".join(cells) + " |")
     return "\n".join(lines)
 

@@ -219,7 +219,7 @@ def test_every_id_has_a_training_config(env_id):
 
 
 @pytest.mark.parametrize("name,algo", [("RBCSuppress-v0-ra15k", "ppo"), ("RBCSuppress-v0-ars9", "ars"),
-                                       ("RBCSuppress-v0-ars9-long", "ars")])
+                                       ("RBCSuppress-v0-ars9-long", "ars"), ("RBCSuppress-v0-ars9w3", "ars")])
 def test_curriculum_configs_start_from_shipped_models_of_their_env(name, algo):
     """A curriculum stage's config, as its header's command reads it on a checkout: its
     ``init_from`` is a shipped model trained with the sensor planes of the stage's env, whose
@@ -456,6 +456,54 @@ def test_models_of_other_sensor_planes_are_told_apart(tmp_path):
     assert sensors_match(rec, nine_env) and not sensors_match(rec, default_env)
     channel = next((SHIPPED_MODELS / "ChannelDrag-v0").iterdir())
     assert trained_sensor_heights(channel) is None and sensors_match(channel, default_env)
+
+
+def test_a_linear_law_warm_starts_a_wider_window_as_itself(tmp_path):
+    """``init_from`` across sensor windows: the shipped nine-plane ARS law (window 1) into an ARS run
+    of window 3 acts as the source on the same readings at every point (its weights at the window's
+    centre, zeros beside; the new points normalised as the centre), whatever the neighbours read;
+    a narrower window or another history is refused."""
+    import yaml
+    from sb3_contrib import ARS
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from flowenvs.benchmark import SHIPPED_MODELS
+
+    train = _train_module()
+    src = SHIPPED_MODELS / "RBCSuppress-v0" / "ars9-ra525k-seed0"
+    nine = tuple(round(0.1 * i, 1) for i in range(1, 10))
+    kw = dict(nx=16, nz=17, n_act=8, n_obs=8, sensor_heights=nine)
+
+    def run(window, history=1):
+        ma = dict(window=window, history=history, local_weight=0.0)
+        venv = VecNormalize(train._make_vec("RBCSuppress-v0", 1, kw, ma), norm_reward=False, training=False)
+        model = ARS("LinearPolicy", venv, seed=0, device="cpu", policy_kwargs={"with_bias": True}, zero_policy=False)
+        return ma, venv, model
+
+    ma, venv, model = run(3)
+    rec = train.warm_start(model, venv, src, "ars", multiagent=ma)
+    assert rec["window"] == [1, 3] and venv.observation_space.shape == (9, 3)
+    old = ARS.load(str(src / "model.zip"), device="cpu")
+    with open(src / "vecnormalize.pkl", "rb") as fh:
+        stats = pickle.load(fh)
+    for w in range(3):  # every point of the window normalised as the source's own point
+        np.testing.assert_array_equal(venv.obs_rms.var[:, w], stats.obs_rms.var[:, 0])
+    obs = (2e-3 * np.random.default_rng(3).standard_normal((64, 9, 3))).astype(np.float32)
+    want = old.predict(stats.normalize_obs(obs[:, :, 1:2]), deterministic=True)[0]
+    got = model.predict(venv.normalize_obs(obs), deterministic=True)[0]
+    inside = np.abs(want) < 1.0  # the readings the law acts on, unclipped
+    assert inside.sum() > 16 and np.abs(want[inside]).max() > 0.1
+    np.testing.assert_allclose(got, want, atol=1e-6)
+    np.testing.assert_array_equal(model.weights.numpy()[:27].reshape(9, 3)[:, [0, 2]], 0.0)
+    model.save(tmp_path / "model.zip")
+    venv.save(str(tmp_path / "vecnormalize.pkl"))
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump({"algo": "ars", "multiagent": ma}))
+    venv.close()
+    for (window, history), source in (((1, 1), tmp_path), ((3, 2), src)):
+        ma2, venv2, model2 = run(window, history)
+        with pytest.raises(ValueError, match="observation shape"):
+            train.warm_start(model2, venv2, source, "ars", multiagent=ma2)
+        venv2.close()
 
 
 def test_ars_warm_started_from_a_linear_ppo_learner_acts_as_it_does():

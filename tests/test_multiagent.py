@@ -215,8 +215,9 @@ def test_local_gains_are_the_linear_policy_in_physical_units(tmp_path):
     """SharedPolicyAgent.local_gains of a linear shared policy (window 1) with weights w and
     bias b over observations normalised by mean m and variance s2: the action is
     w . (y - m) / sqrt(s2 + eps) + b, the wall temperature theta_max times it, so
-    K = -w theta_max / sqrt(s2 + eps) exactly (the bias and the mean drop out); a law with a
-    window wider than one point has no gain per plane and is refused."""
+    K = -w theta_max / sqrt(s2 + eps) exactly (the bias and the mean drop out); a law of window 3
+    gives its stencil the same way, one gain per plane and point, oriented as the agent sees the
+    points; a law with a history is refused."""
     pytest.importorskip("stable_baselines3")
     import torch
 
@@ -254,8 +255,64 @@ def test_local_gains_are_the_linear_policy_in_physical_units(tmp_path):
     (tmp_path / "w3.yaml").write_text(yaml.safe_dump(cfg))
     train.train("RBCSuppress-v0", "ppo", timesteps=256, num_envs=2, out=tmp_path / "w3", env_kwargs=kw,
                 config_path=tmp_path / "w3.yaml", progress=False, eval_episodes=1)
-    with pytest.raises(ValueError, match="not one gain per sensor row"):
-        SB3Agent.load(tmp_path / "w3", env=env).local_gains(env)
+    agent = SB3Agent.load(tmp_path / "w3", env=env)
+    w3 = np.array([[0.1, 0.3, -0.05], [0.4, -0.8, 0.2], [0.0, 0.15, 0.6]])  # per plane: left, own, right point
+    with torch.no_grad():
+        agent.model.policy.action_net.weight.copy_(torch.tensor(w3.reshape(1, 9), dtype=torch.float32))
+        agent.model.policy.action_net.bias.fill_(b)
+    rms = agent.obs_normalizer.obs_rms
+    var3 = np.array([[0.04, 0.05, 0.06], [0.25, 0.2, 0.3], [0.09, 0.1, 0.08]])
+    rms.mean, rms.var = 0.01 * np.ones(rms.mean.shape), var3.reshape(rms.var.shape)
+    # the stencil: K[i, 1 + o] the gain on plane i at o sensor points to the right of the agent's own
+    np.testing.assert_allclose(agent.local_gains(env), -w3 * 1.5 / np.sqrt(var3 + agent.obs_normalizer.epsilon),
+                               rtol=1e-6)
+    cfg["ppo"]["multiagent"] = {"window": 3, "history": 2}
+    (tmp_path / "h2.yaml").write_text(yaml.safe_dump(cfg))
+    train.train("RBCSuppress-v0", "ppo", timesteps=256, num_envs=2, out=tmp_path / "h2", env_kwargs=kw,
+                config_path=tmp_path / "h2.yaml", progress=False, eval_episodes=1)
+    with pytest.raises(ValueError, match="not a static law"):
+        SB3Agent.load(tmp_path / "h2", env=env).local_gains(env)
+
+
+def test_a_stencil_law_grows_in_the_dns_as_its_linear_model_says(tmp_path):
+    """A shared linear law of window 3 (each point reads its neighbours too) acts on the mode
+    exp(i k x) with the gains sum_o K_o exp(i k o dx) (``stencil_gains``), complex for a stencil
+    that is not symmetric: the DNS's late growth of Nu - 1 from small modes is twice the largest
+    rate of ``ProportionalController.law_growth`` on the stencil (measured 6.330 against 6.336 per
+    diffusion time at k = 8, Ra 1e4, 32 x 13), where the window-1 law of the same gains summed
+    decays at -37.7."""
+    pytest.importorskip("stable_baselines3")
+    import torch
+
+    import yaml
+
+    from flowenvs.controllers import ProportionalController
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    train, onset = load_script("baselines/train.py"), load_script("scripts/rbc_onset_map.py")
+    cfg = yaml.safe_load((ROOT / "baselines" / "configs" / "RBCSuppress-v0.yaml").read_text())
+    cfg["ppo"].update(n_steps=4, batch_size=64, multiagent={"window": 3, "history": 1})
+    (tmp_path / "w3.yaml").write_text(yaml.safe_dump(cfg))
+    kw = dict(nx=32, nz=13)
+    train.train("RBCSuppress-v0", "ppo", timesteps=256, num_envs=2, out=tmp_path / "w3", env_kwargs=dict(kw, episode_time=0.01),
+                config_path=tmp_path / "w3.yaml", progress=False, eval_episodes=1)
+    env = gym.make("RBCSuppress-v0", Ra=1e4, initial_state="modes", init_amplitude=1e-6, episode_time=1.2, **kw)
+    agent = SB3Agent.load(tmp_path / "w3", env=env)
+    K = np.outer([12.1, 33.7, 13.3], [0.1, 0.3, 0.6])  # the designed window-1 law spread over the points
+    rms = agent.obs_normalizer.obs_rms
+    rms.mean, rms.var = np.zeros(rms.mean.shape), np.ones(rms.var.shape)
+    with torch.no_grad():
+        w = -K * np.sqrt(1.0 + agent.obs_normalizer.epsilon) / env.unwrapped.config.theta_max
+        agent.model.policy.action_net.weight.copy_(torch.tensor(w.reshape(1, -1)))
+        agent.model.policy.action_net.bias.fill_(0.0)
+    np.testing.assert_allclose(agent.local_gains(env), K, rtol=1e-6)
+    ks, sigma = ProportionalController.law_growth(env, K)
+    assert 6.0 < sigma.max() < 6.7 and ks[np.argmax(sigma)] == 8.0, (sigma.max(), ks[np.argmax(sigma)])
+    assert ProportionalController.law_growth(env, K.sum(axis=1))[1].max() < -30.0
+    with pytest.raises(ValueError, match="odd window"):
+        ProportionalController.law_growth(env, K[:, :2])
+    r = onset.summarise(onset.episode(env, agent, seed=0))
+    assert abs(r["growth_late"] / (2 * sigma.max()) - 1.0) < 0.005, (r["growth_late"], sigma.max())
 
 
 @pytest.mark.parametrize("name", ["ars9-ra45k-seed2", "ppo9-local-seed2"])

@@ -153,12 +153,24 @@ class ProportionalController(Controller):
         :meth:`~flowenvs.controllers.sb3_agent.SharedPolicyAgent.local_gains`) at each resolved
         |k| of :meth:`linear_models`, on the env's discrete linear model with its own ``nz``, at
         ``Ra`` (default the env's).  Below zero at every k: the law holds conduction against
-        small perturbations, as far as the linear model says."""
-        from ..linear.rbc_design import local_law_growth
+        small perturbations, as far as the linear model says.  ``gains`` of shape ``(planes, w)``
+        (2D) are a stencil over ``w`` neighbouring sensor points (a learned law of a wider window,
+        ``local_gains``' form): its gains at each k are :func:`~flowenvs.linear.rbc_design.stencil_gains`
+        on the spacing of the actuator points."""
+        from ..linear.rbc_design import local_law_growth, stencil_gains
 
         u = getattr(env, "unwrapped", env)
         ks, models = cls.linear_models(env, Ra=Ra)
-        return ks, local_law_growth(models(u.params.nz), np.atleast_1d(gains), u.params.dt * u.config.control_interval)
+        g = np.atleast_1d(np.asarray(gains, dtype=float))
+        if g.ndim == 2:
+            if u.params.ndim != 2:
+                raise ValueError("law_growth: a stencil of gains is defined for the 2D plant only")
+            if u.config.n_act != u.config.n_obs:
+                raise ValueError("law_growth: a stencil needs the sensor points on the actuator points (n_obs = n_act)")
+            g = stencil_gains(g, ks, 2 * np.pi / (float(u.params.alpha_x) * u.config.n_act))
+        elif g.ndim != 1:
+            raise ValueError(f"law_growth: gains (planes,) or a 2D stencil (planes, window), got {g.shape}")
+        return ks, local_law_growth(models(u.params.nz), g, u.params.dt * u.config.control_interval)
 
     def act(self, obs, episode_start):
         if self.gains is not None:

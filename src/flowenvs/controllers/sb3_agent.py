@@ -312,19 +312,24 @@ class SharedPolicyAgent(SB3Agent):
         point, ``y`` the readings of the point's sensor rows (2D convection: theta at the
         sensor planes over Delta T; ``K[i]`` is wall temperature per unit of the reading of
         row ``i``).  Shape ``(n_rows,)`` for one action per point, ``(n_groups, n_rows)``
-        for several (a channel's two walls).
+        for several (a channel's two walls).  A law of a wider window (``w`` points per
+        horizontal direction, ``h = w // 2``) is a stencil: ``K`` then has the window's axes
+        after the rows, ``(n_rows, w)`` in 2D, ``K[i, h + o]`` the gain on row ``i`` at ``o``
+        sensor points to the agent's right (``action(x_j) = -sum_i,o K[i, h + o] y_i(x_{j + o})``).
 
         Measured by central differences of the deterministic action under a reading ``+-eps``
-        on a whole row, uniform over the points (the observation normalisation and the
-        action bound included, the bound of ``env``); a law whose response is not the same at
-        every point raises ``ValueError``, as does a window or history longer than 1 (the law
-        is then not one gain per row) or an action within ``eps`` of its bound.  With
+        (the observation normalisation and the action bound included, the bound of ``env``): on
+        a whole row, uniform over the points, for window 1 (a law whose response is not the same
+        at every point raises ``ValueError``); at one sensor point for a wider window, the
+        response of each agent whose window holds it giving one gain (a response outside the
+        window raises ``ValueError``).  A history longer than 1 (the law is then not a static
+        one) or an action within ``eps`` of its bound raises ``ValueError``.  With
         :meth:`ProportionalController.law_growth` the gains give the learned law's closed-loop
         growth rate on the DNS's linear model (``scripts/rbc_learned_gains.py``).
         """
-        if self.view.window != 1 or self.view.history != 1:
-            raise ValueError(f"local_gains: the law of window {self.view.window} and history "
-                             f"{self.view.history} is not one gain per sensor row (window 1, history 1 is)")
+        if self.view.history != 1:
+            raise ValueError(f"local_gains: the law of history {self.view.history} is not a static law "
+                             "of the readings (history 1 is)")
         if not (np.isfinite(eps) and eps > 0):
             raise ValueError(f"eps must be positive, got {eps!r}")
         u = getattr(env, "unwrapped", env)
@@ -342,18 +347,36 @@ class SharedPolicyAgent(SB3Agent):
             raise ValueError(f"local_gains: the action at zero readings is at the bound ({a0.flat[0]:+.3f}); "
                              "the law is flat there, with no gains")
         groups = [tuple(g[0]) for g in self.view.layout.groups]  # the action index of each wall
-        K = np.empty((len(groups), self.obs_shape[0]))
+        w, spatial = self.view.window, self.view.spatial
+        h = w // 2
+        if w > 1 and w > min(spatial):
+            raise ValueError(f"local_gains: a window of {w} points wraps around the {min(spatial)} points of a line")
+        K = np.empty((len(groups), self.obs_shape[0]) + (w,) * len(spatial) * (w > 1))
+        # the agents whose window holds the point 0 and their offsets to it: agent p sees it at -p
+        offsets = list(np.ndindex(*(w,) * len(spatial)))
+        holders = [tuple((h - np.array(o)) % n for o, n in zip(off, spatial)) for off in offsets]
         for i in range(self.obs_shape[0]):
             o = zero.copy()
-            o[i] = eps
+            at = (i,) if w == 1 else (i,) + (0,) * len(spatial)
+            o[at] = eps
             plus = act(o)
-            o[i] = -eps
+            o[at] = -eps
             da = (plus - act(o)) * bound / (2 * eps)
             for g, idx in enumerate(groups):
                 d = da[idx]
-                if np.ptp(d) > 1e-5 * max(abs(d).max(), 1e-12):
-                    raise ValueError(f"local_gains: the response to row {i} differs between points (spread {np.ptp(d):.3g})")
-                K[g, i] = -d.mean() + 0.0  # (no negative zeros)
+                if w == 1:
+                    if np.ptp(d) > 1e-5 * max(abs(d).max(), 1e-12):
+                        raise ValueError(f"local_gains: the response to row {i} differs between points "
+                                         f"(spread {np.ptp(d):.3g})")
+                    K[g, i] = -d.mean() + 0.0  # (no negative zeros)
+                    continue
+                inside = np.zeros(d.shape, bool)
+                for off, p in zip(offsets, holders):
+                    K[(g, i) + off] = -d[p] + 0.0
+                    inside[p] = True
+                if np.abs(d[~inside]).max(initial=0.0) > 1e-5 * max(abs(d).max(), 1e-12):
+                    raise ValueError(f"local_gains: the response to a reading of row {i} reaches beyond "
+                                     f"the window of {w} points")
         self.reset()
         return K[0] if len(groups) == 1 else K
 

@@ -65,7 +65,8 @@ import scipy.linalg
 from .rbc_statespace import DiscreteModel, discrete_model
 
 __all__ = ["ModeDesign", "design_mode", "cached_design", "dlqr_gain", "kalman_gain", "reduce_model",
-           "closed_loop_matrix", "REDUCTIONS", "LocalLawDesign", "local_law_growth", "design_local_law"]
+           "closed_loop_matrix", "REDUCTIONS", "LocalLawDesign", "local_law_growth", "stencil_gains",
+           "design_local_law"]
 
 
 # ----------------------------------------------------------------------------- gains
@@ -350,15 +351,38 @@ def local_law_growth(models, gains, dt_env: float) -> np.ndarray:
     under the static law ``u_j = -gains . y_j``: ``log |lambda|_max / dt_env`` of
     ``A - B gains C``, with ``dt_env`` the model's interval (solver step times control
     interval).  A law that is the same at every horizontal point (the pointwise law
-    ``theta_c(x) = -sum_i gains_i theta(x, z_i)``) is this law at every resolved wavenumber."""
-    g = np.atleast_2d(np.asarray(gains, dtype=float))
+    ``theta_c(x) = -sum_i gains_i theta(x, z_i)``) is this law at every resolved wavenumber.
+    ``gains`` of shape ``(len(models), n_out)`` give each model its own (complex) gains: a law
+    that also reads the neighbouring points (a stencil) acts on the mode ``exp(i k x)`` with the
+    gains ``sum_o K_o exp(i k o dx)`` (:func:`stencil_gains`)."""
+    g = np.asarray(gains)
+    g = g.astype(complex if np.iscomplexobj(g) else float)
+    per_model = g.ndim == 2 and g.shape[0] == len(models)
+    if not (g.ndim == 1 or per_model):
+        raise ValueError(f"gains must be (n_out,) or (len(models), n_out), got {g.shape} for {len(models)} models")
     out = []
-    for m in models:
-        if m.B.shape[1] != 1 or m.C.shape[0] != g.shape[1]:
-            raise ValueError(f"a one-input model with {g.shape[1]} outputs is needed, got B {m.B.shape}, C {m.C.shape}")
-        lam = np.abs(np.linalg.eigvals(m.A - m.B @ g @ m.C)).max()
+    for j, m in enumerate(models):
+        gj = (g[j] if per_model else g)[None, :]
+        if m.B.shape[1] != 1 or m.C.shape[0] != gj.shape[1]:
+            raise ValueError(f"a one-input model with {gj.shape[1]} outputs is needed, got B {m.B.shape}, C {m.C.shape}")
+        lam = np.abs(np.linalg.eigvals(m.A - m.B @ gj @ m.C)).max()
         out.append(np.log(lam) / dt_env if lam > 0 else -np.inf)
     return np.array(out)
+
+
+def stencil_gains(K, ks, dx: float) -> np.ndarray:
+    """The gains at each wavenumber of a local law that reads ``w`` neighbouring points: ``K``
+    of shape ``(n_out, w)`` (``K[:, h + o]`` the gains on the readings ``o`` points to the right,
+    ``h = w // 2``), ``ks`` the wavenumbers (1/d), ``dx`` the spacing of the points (d).  Returns
+    ``(len(ks), n_out)``: ``sum_o K[:, h + o] exp(i k o dx)``, real for a stencil symmetric about
+    its centre; for window 1 the gains themselves at every k."""
+    K = np.asarray(K, dtype=float)
+    if K.ndim != 2 or K.shape[1] % 2 == 0:
+        raise ValueError(f"a stencil of shape (n_out, odd window) is needed, got {K.shape}")
+    h = K.shape[1] // 2
+    phase = np.exp(1j * np.outer(np.asarray(ks, dtype=float), np.arange(-h, h + 1)) * float(dx))  # (k, w)
+    g = phase @ K.T
+    return g.real.copy() if np.allclose(K, K[:, ::-1]) else g
 
 
 def design_local_law(models, dt_env: float, starts=None, maxiter: int = 400) -> LocalLawDesign:
