@@ -265,11 +265,14 @@ def learned_law(env, agent) -> dict:
         return {}
     try:
         K = agent.local_gains(env)
-    except ValueError as e:  # a window or history, or the action at its bound about zero readings
+    except ValueError as e:  # a history, or the action at its bound about zero readings
         return dict(detail=str(e).removeprefix("local_gains: "))
     sigma = float(ProportionalController.law_growth(env, K)[1].max())
-    return dict(gains=[float(g) for g in K], sigma_linear=sigma,
-                detail="K = (" + ", ".join(f"{g:.1f}" for g in K) + f"), linear sigma_max {sigma:.1f}")
+    K = np.asarray(K, dtype=float)
+    text = ", ".join(f"{g:.1f}" if K.ndim == 1 else "[" + " ".join(f"{v:.1f}" for v in g) + "]" for g in K)
+    return dict(gains=K.tolist(), sigma_linear=sigma,
+                detail=f"K = ({text}){' (per plane: left, own, right point)' if K.ndim == 2 else ''}, "
+                       f"linear sigma_max {sigma:.1f}")
 
 
 def model_label(path) -> str:

@@ -313,6 +313,9 @@ def test_a_stencil_law_grows_in_the_dns_as_its_linear_model_says(tmp_path):
         ProportionalController.law_growth(env, K[:, :2])
     r = onset.summarise(onset.episode(env, agent, seed=0))
     assert abs(r["growth_late"] / (2 * sigma.max()) - 1.0) < 0.005, (r["growth_late"], sigma.max())
+    law = onset.learned_law(env, agent)  # the onset map's row of the law
+    np.testing.assert_allclose(law["gains"], K, rtol=1e-6)
+    assert law["sigma_linear"] == pytest.approx(sigma.max()) and "left, own, right" in law["detail"]
 
 
 @pytest.mark.parametrize("name", ["ars9-ra45k-seed2", "ppo9-local-seed2"])
