@@ -332,9 +332,10 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     (PPO then moves its mean by a fraction of that std per update: a few 1e-3 of the action
     bound).  ``multiagent``: this run's shared-policy settings; a linear law may then start from a
     source of a narrower sensor window (the same rows and history): its weights at the window's
-    centre, zeros beside, the new points' normalisation that of the centre (:func:`_window_widening`),
-    so the wider law starts as the source's and the search can use the neighbours.  Returns the record kept in ``config.yaml``: the source's path, env kwargs, budget
-    (SB3 steps, env steps, wall time), seed and evaluation, ``std``, and the source's own
+    centre, zeros beside, the new points' normalisation that of the centre
+    (:func:`_window_widening`), so the wider law starts as the source's and the search can use
+    the neighbours.  Returns the record kept in ``config.yaml``: the source's path, env kwargs,
+    budget (SB3 steps, env steps, wall time), seed and evaluation, ``std``, and the source's own
     ``init_from`` (so the chain of a curriculum and its whole budget stay on record), and
     ``window`` (the source's and this run's) where the window was widened."""
     import pickle
@@ -652,7 +653,8 @@ def main(argv=None) -> int:
     p.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
     p.add_argument("--init", default=None, metavar="DIR",
                    help="start from the policy of this results folder ('{seed}' is replaced by --seed; "
-                        "default: the config's init_from, if any)")
+                        "default: the config's init_from, if any); a linear shared law may come from a "
+                        "narrower sensor window (multiagent: window)")
     p.add_argument("--init-std", type=float, default=None,
                    help="with --init: the action std to restart exploration from (default: the config's init_std, "
                         "else the source's)")

@@ -9,7 +9,8 @@ one gain per sensor plane (:meth:`~flowenvs.controllers.sb3_agent.SharedPolicyAg
 the deterministic policy linearised at zero readings, through its observation normalisation and
 the action bound, in physical units; a law of a wider window, window 3 for example, as a stencil
 of three gains per plane, on the readings to the left, at and to the right of the point).  For each
-model this script prints those gains and, at each ``--ra``, the largest closed-loop growth rate of the law on the DNS's discrete linear model
+model this script prints those gains and, at each ``--ra``, the largest closed-loop growth rate
+of the law on the DNS's discrete linear model
 (:meth:`~flowenvs.controllers.ProportionalController.law_growth`: the model's own training grid, step,
 control interval and sensor planes, at that Ra) and the wavenumber where it is reached.  Below
 zero the law holds conduction against small perturbations at that Ra; how it does from the rolls
@@ -95,7 +96,7 @@ def gains_text(K) -> str:
 
 
 def table(rows: list[dict], ras: list[float]) -> str:
-    head = "| law | env | trained at Ra | K (one gain per sensor plane) | " + " | ".join(
+    head = "| law | env | trained at Ra | K (one gain per sensor plane; a stencil per plane) | " + " | ".join(
         f"rate at {ra:g} (k)" for ra in ras) + " |"
     lines = [head, "|" + "---|" * (4 + len(ras))]
     for r in rows:
