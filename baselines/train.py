@@ -396,7 +396,7 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     if vn_path.is_file():
         with open(vn_path, "rb") as fh:
             stats = pickle.load(fh)
-        if widen is not None and stats.obs_rms.mean.size == int(np.prod(old.observation_space.shape)):
+        if widen is not None:
             stats.obs_rms.mean = widen(stats.obs_rms.mean, fill=None).reshape(venv.obs_rms.mean.shape)
             stats.obs_rms.var = widen(stats.obs_rms.var, fill=None).reshape(venv.obs_rms.var.shape)
         if stats.obs_rms.mean.shape != venv.obs_rms.mean.shape:

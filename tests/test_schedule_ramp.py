@@ -232,44 +232,24 @@ def test_shipped_nine_plane_learners_hold_6p75e4_from_the_rolls_along_the_route(
     assert raw["held_to"] == 1e4 and not raw["stages"][1]["held"]
 
     heights = tuple(float(z) for z in NINE.split(","))
+    # each law's largest linear rate at its Ra and at the next (ars9w3-*: stencils, local_gains (9, 3))
+    want = {("ppo9-ra15k-seed2", 2e4): 15.0, ("ppo9-ra20k-seed2", 2e4): -4.2, ("ars9-ra22k-seed2", 2.25e4): -16.1,
+            ("ars9-ra22k-seed2", 2.5e4): 7.5, ("ars9-ra25k-seed2", 2.5e4): -19.1, ("ars9-ra25k-seed2", 3e4): 6.4,
+            ("ars9-ra30k-seed0", 3e4): -26.8, ("ars9-ra30k-seed0", 4e4): 2.7, ("ars9-ra40k-seed1", 4e4): -10.6,
+            ("ars9-ra40k-seed1", 4.5e4): 24.1, ("ars9-ra45k-seed2", 4.5e4): -0.9, ("ars9-ra45k-seed2", 4.75e4): 6.8,
+            ("ars9-ra475k-seed2", 4.75e4): -8.9, ("ars9-ra475k-seed2", 5e4): -3.8,
+            ("ars9-ra475k-seed2", 5.25e4): 11.7, ("ars9-ra525k-seed0", 5.25e4): -4.3,
+            ("ars9-ra525k-seed0", 5.5e4): 9.9, ("ars9w3-ra55k-seed2", 5.5e4): -10.9,
+            ("ars9w3-ra55k-seed2", 5.75e4): -4.1, ("ars9w3-ra55k-seed2", 6e4): 16.0,
+            ("ars9w3-ra60k-seed0", 6e4): -9.8, ("ars9w3-ra60k-seed0", 6.25e4): -9.8,
+            ("ars9w3-ra60k-seed0", 6.5e4): 7.1, ("ars9w3-ra65k-seed2", 6.5e4): -3.4,
+            ("ars9w3-ra65k-seed2", 6.75e4): -3.4}
     rate = {}
-    for name, ra in (("ppo9-ra15k-seed2", 2e4), ("ppo9-ra20k-seed2", 2e4), ("ars9-ra22k-seed2", 2.25e4),
-                     ("ars9-ra22k-seed2", 2.5e4), ("ars9-ra25k-seed2", 2.5e4), ("ars9-ra25k-seed2", 3e4),
-                     ("ars9-ra30k-seed0", 3e4), ("ars9-ra30k-seed0", 4e4), ("ars9-ra40k-seed1", 4e4),
-                     ("ars9-ra40k-seed1", 4.5e4), ("ars9-ra45k-seed2", 4.5e4), ("ars9-ra45k-seed2", 4.75e4),
-                     ("ars9-ra475k-seed2", 4.75e4), ("ars9-ra475k-seed2", 5e4), ("ars9-ra475k-seed2", 5.25e4),
-                     ("ars9-ra525k-seed0", 5.25e4), ("ars9-ra525k-seed0", 5.5e4), ("ars9w3-ra55k-seed2", 5.5e4),
-                     ("ars9w3-ra55k-seed2", 5.75e4), ("ars9w3-ra55k-seed2", 6e4), ("ars9w3-ra60k-seed0", 6e4),
-                     ("ars9w3-ra60k-seed0", 6.25e4), ("ars9w3-ra60k-seed0", 6.5e4), ("ars9w3-ra65k-seed2", 6.5e4),
-                     ("ars9w3-ra65k-seed2", 6.75e4)):
+    for name, ra in want:
         env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
                        sensor_heights=heights)
         rate[name, ra] = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))[1].max()
-    assert rate["ppo9-ra15k-seed2", 2e4] == pytest.approx(15.0, abs=0.1)
-    assert rate["ppo9-ra20k-seed2", 2e4] == pytest.approx(-4.2, abs=0.1)
-    assert rate["ars9-ra22k-seed2", 2.25e4] == pytest.approx(-16.1, abs=0.1)
-    assert rate["ars9-ra22k-seed2", 2.5e4] == pytest.approx(7.5, abs=0.1)
-    assert rate["ars9-ra25k-seed2", 2.5e4] == pytest.approx(-19.1, abs=0.1)
-    assert rate["ars9-ra25k-seed2", 3e4] == pytest.approx(6.4, abs=0.1)
-    assert rate["ars9-ra30k-seed0", 3e4] == pytest.approx(-26.8, abs=0.1)
-    assert rate["ars9-ra30k-seed0", 4e4] == pytest.approx(2.7, abs=0.1)
-    assert rate["ars9-ra40k-seed1", 4e4] == pytest.approx(-10.6, abs=0.1)
-    assert rate["ars9-ra40k-seed1", 4.5e4] == pytest.approx(24.1, abs=0.1)
-    assert rate["ars9-ra45k-seed2", 4.5e4] == pytest.approx(-0.9, abs=0.1)
-    assert rate["ars9-ra45k-seed2", 4.75e4] == pytest.approx(6.8, abs=0.1)
-    assert rate["ars9-ra475k-seed2", 4.75e4] == pytest.approx(-8.9, abs=0.1)
-    assert rate["ars9-ra475k-seed2", 5e4] == pytest.approx(-3.8, abs=0.1)
-    assert rate["ars9-ra475k-seed2", 5.25e4] == pytest.approx(11.7, abs=0.1)
-    assert rate["ars9-ra525k-seed0", 5.25e4] == pytest.approx(-4.3, abs=0.1)
-    assert rate["ars9-ra525k-seed0", 5.5e4] == pytest.approx(9.9, abs=0.1)
-    assert rate["ars9w3-ra55k-seed2", 5.5e4] == pytest.approx(-10.9, abs=0.1)  # a stencil: local_gains (9, 3)
-    assert rate["ars9w3-ra55k-seed2", 5.75e4] == pytest.approx(-4.1, abs=0.1)
-    assert rate["ars9w3-ra55k-seed2", 6e4] == pytest.approx(16.0, abs=0.1)
-    assert rate["ars9w3-ra60k-seed0", 6e4] == pytest.approx(-9.8, abs=0.1)
-    assert rate["ars9w3-ra60k-seed0", 6.25e4] == pytest.approx(-9.8, abs=0.1)
-    assert rate["ars9w3-ra60k-seed0", 6.5e4] == pytest.approx(7.1, abs=0.1)
-    assert rate["ars9w3-ra65k-seed2", 6.5e4] == pytest.approx(-3.4, abs=0.1)
-    assert rate["ars9w3-ra65k-seed2", 6.75e4] == pytest.approx(-3.4, abs=0.1)
+    assert rate == pytest.approx(want, abs=0.1)
 
 
 def test_float64_readings_are_the_plants_and_float32_their_rounding():

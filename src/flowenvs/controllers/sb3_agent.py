@@ -351,7 +351,7 @@ class SharedPolicyAgent(SB3Agent):
         h = w // 2
         if w > 1 and w > min(spatial):
             raise ValueError(f"local_gains: a window of {w} points wraps around the {min(spatial)} points of a line")
-        K = np.empty((len(groups), self.obs_shape[0]) + (w,) * len(spatial) * (w > 1))
+        K = np.empty((len(groups), self.obs_shape[0]) + ((w,) * len(spatial) if w > 1 else ()))
         # the agents whose window holds the point 0 and their offsets to it: agent p sees it at -p
         offsets = list(np.ndindex(*(w,) * len(spatial)))
         holders = [tuple((h - np.array(o)) % n for o, n in zip(off, spatial)) for off in offsets]
