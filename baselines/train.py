@@ -8,8 +8,8 @@ Command (from the repository root; needs the ``rl`` extra)::
 Hyperparameters come from ``baselines/configs/<ENV_ID>.yaml`` (one per registered id,
 with ``ppo``, ``sac``, ``td3`` (and, where tuned, ``ars``) sections; the layout is described at the top of
 ``RBCLinear-v0.yaml``); the command line overrides the budget, the seed, the number of
-envs and env keyword arguments.  The batched env (``vector_entry_point``) runs under
-:class:`flowenvs.envs.sb3.SB3VecEnv`, with ``VecMonitor`` (raw episode returns) and, when
+envs, env keyword arguments and hyperparameters (``--hp KEY=VALUE``).  The batched env
+(``vector_entry_point``) runs under :class:`flowenvs.envs.sb3.SB3VecEnv`, with ``VecMonitor`` (raw episode returns) and, when
 the config asks for it, ``VecNormalize``.  ``--init DIR`` (or the config's ``init_from``)
 starts from the policy of an earlier run instead of a fresh one (a curriculum, for example
 in Ra: :func:`warm_start`).
@@ -334,10 +334,13 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     source of a narrower sensor window (the same rows and history): its weights at the window's
     centre, zeros beside, the new points' normalisation that of the centre
     (:func:`_window_widening`), so the wider law starts as the source's and the search can use
-    the neighbours.  Returns the record kept in ``config.yaml``: the source's path, env kwargs,
+    the neighbours; into a symmetric window (``multiagent: {symmetric: true}``) a linear law of a
+    window no wider goes in as its part symmetric about the agent, itself where it has no other
+    (:func:`_symmetric_fold`).  Returns the record kept in ``config.yaml``: the source's path, env kwargs,
     budget (SB3 steps, env steps, wall time), seed and evaluation, ``std``, and the source's own
     ``init_from`` (so the chain of a curriculum and its whole budget stay on record), and
-    ``window`` (the source's and this run's) where the window was widened."""
+    ``window`` (the source's and this run's) where the window was widened or folded, with
+    ``symmetric`` (the source's and this run's) where it was folded."""
     import pickle
 
     import yaml
@@ -356,10 +359,21 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     if old.action_space.shape != model.action_space.shape:
         raise ValueError(f"init_from: {src} has the action_space shape {old.action_space.shape}, "
                          f"this run {model.action_space.shape}")
-    widen = None
+    vn_path = src / "vecnormalize.pkl"
+    if isinstance(venv, VecNormalize) != vn_path.is_file():
+        raise ValueError(f"init_from: {src} {'has' if vn_path.is_file() else 'has no'} vecnormalize.pkl, "
+                         f"this run {'normalises' if isinstance(venv, VecNormalize) else 'does not'}")
+    stats = None
+    if vn_path.is_file():
+        with open(vn_path, "rb") as fh:
+            stats = pickle.load(fh)
+    widen = fold = None
     if old.observation_space.shape != model.observation_space.shape:
-        widen = _window_widening(src, rec.get("multiagent"), multiagent, old.observation_space.shape,
-                                 model.observation_space.shape)
+        args = (src, rec.get("multiagent"), multiagent, old.observation_space.shape, model.observation_space.shape)
+        if (multiagent or {}).get("symmetric"):
+            fold = _symmetric_fold(*args)
+        else:
+            widen = _window_widening(*args)
     mine, theirs = model.policy.state_dict(), old.policy.state_dict()
     if linear_ppo_to_ars:  # a linear PPO actor (net_arch pi: []) is ARS's linear policy with a bias
         if any(k.startswith("mlp_extractor.policy_net") for k in theirs):
@@ -369,11 +383,26 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
             raise ValueError("init_from: an ARS run from a PPO source needs the linear policy with a bias "
                              "(policy: LinearPolicy, policy_kwargs: {with_bias: true})")
         theirs = {"action_net.0.weight": theirs["action_net.weight"], "action_net.0.bias": theirs["action_net.bias"]}
-    if widen is not None:
+    if widen is not None or fold is not None:
         if set(mine) != {"action_net.0.weight", "action_net.0.bias"}:
-            raise ValueError(f"init_from: {src} has a wider window than this run's only for a linear law "
-                             "(ARS's LinearPolicy, or a PPO actor without hidden layers into it)")
+            raise ValueError(f"init_from: {src} has another sensor window than this run's: only a linear law "
+                             "(ARS's LinearPolicy, or a PPO actor without hidden layers into it) can start there")
+    if widen is not None:
         theirs = dict(theirs, **{"action_net.0.weight": widen(theirs["action_net.0.weight"], fill=0.0)})
+    if fold is not None:  # the law and its observation statistics are mapped together
+        import torch
+
+        n_in = int(np.prod(old.observation_space.shape))
+        mean = stats.obs_rms.mean if stats is not None else np.zeros(n_in)
+        var = stats.obs_rms.var if stats is not None else np.ones(n_in)
+        eps = float(venv.epsilon) if stats is not None else 0.0
+        W, b, mean, var = fold(theirs["action_net.0.weight"].detach().cpu().numpy().astype(np.float64),
+                               theirs["action_net.0.bias"].detach().cpu().numpy().astype(np.float64), mean, var, eps)
+        theirs = {"action_net.0.weight": torch.as_tensor(W, dtype=theirs["action_net.0.weight"].dtype),
+                  "action_net.0.bias": torch.as_tensor(b, dtype=theirs["action_net.0.bias"].dtype)}
+        if stats is not None:
+            stats.obs_rms.mean = mean.reshape(venv.obs_rms.mean.shape)
+            stats.obs_rms.var = var.reshape(venv.obs_rms.var.shape)
     if set(mine) != set(theirs) or any(mine[k].shape != theirs[k].shape for k in mine):
         raise ValueError(f"init_from: the policy of {src} does not match this run's (another policy or net_arch)")
     model.policy.load_state_dict(theirs)
@@ -389,13 +418,7 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
 
         with torch.no_grad():
             log_std.fill_(float(np.log(float(std))))
-    vn_path = src / "vecnormalize.pkl"
-    if isinstance(venv, VecNormalize) != vn_path.is_file():
-        raise ValueError(f"init_from: {src} {'has' if vn_path.is_file() else 'has no'} vecnormalize.pkl, "
-                         f"this run {'normalises' if isinstance(venv, VecNormalize) else 'does not'}")
-    if vn_path.is_file():
-        with open(vn_path, "rb") as fh:
-            stats = pickle.load(fh)
+    if stats is not None:
         if widen is not None:
             stats.obs_rms.mean = widen(stats.obs_rms.mean, fill=None).reshape(venv.obs_rms.mean.shape)
             stats.obs_rms.var = widen(stats.obs_rms.var, fill=None).reshape(venv.obs_rms.var.shape)
@@ -406,9 +429,62 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     out = {"path": str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
            "env_steps": rec.get("env_steps"), "wall_s": rec.get("wall_s"), "seed": rec.get("seed"),
            "evaluation": rec.get("evaluation"), "std": std, "init_from": rec.get("init_from")}
-    if widen is not None:
+    if widen is not None or fold is not None:
         out["window"] = [int((rec.get("multiagent") or {}).get("window")), int(multiagent["window"])]
+    if fold is not None:
+        out["symmetric"] = [bool((rec.get("multiagent") or {}).get("symmetric", False)), True]
     return out
+
+
+def _symmetric_fold(src, theirs: dict | None, mine: dict | None, shape_old: tuple, shape_new: tuple):
+    """The map of a linear shared law and its observation statistics into this run's symmetric
+    window (``multiagent: {symmetric: true}``, :class:`~flowenvs.envs.multiagent.LocalView`: per
+    row the own reading, then the means of the pairs 1, 2, ... points away), from a source of the
+    same rows and history and a window no wider, or ``ValueError``.
+
+    The returned ``fold(weight, bias, mean, var, eps)`` gives ``(weight, bias, mean, var)`` of this
+    run: the source's law, written on the raw readings as ``sum_o c_o y_o + b`` (``c_o = W_o /
+    sqrt(var_o + eps)``, ``b`` the bias less ``sum_o c_o mean_o``), becomes the law with the
+    coefficient ``c_-p + c_p`` on the mean of the pair ``p`` points away: the source's law itself
+    for a source of window 1 or of a symmetric window, its part symmetric about the agent for any
+    other (the part that a mirror reverses is dropped).  The folded features' statistics are the
+    means of the two sides', those of new pairs the centre's (every point of a window sees the same
+    field, shifted); the weights and the bias follow from them so that the law on the raw readings
+    is exactly that one."""
+    what = f"init_from: {src} has the observation shape {tuple(shape_old)}, this run {tuple(shape_new)}"
+    if not (theirs and mine):
+        raise ValueError(what)
+    w_old, w_new = int(theirs.get("window") or 0), int(mine.get("window") or 0)
+    sym_old = bool(theirs.get("symmetric", False))
+    h_old, h_new = w_old // 2, w_new // 2
+    f_old = h_old + 1 if sym_old else w_old
+    rows = shape_old[0] if len(shape_old) == 2 else None
+    if not (len(shape_old) == 2 and len(shape_new) == 2 and int(theirs.get("history", 1)) == int(mine.get("history", 1))
+            and shape_new[0] == rows and w_new >= w_old >= 1 and tuple(shape_old[1:]) == (f_old,)
+            and tuple(shape_new[1:]) == (h_new + 1,)):
+        raise ValueError(what + " (a symmetric window may start from a source of the same sensor rows and "
+                         "history and a window no wider, in one horizontal direction)")
+
+    def fold(weight, bias, mean, var, eps):
+        n_out = weight.shape[0]
+        W = weight.reshape(n_out, rows, f_old)
+        m, v = np.asarray(mean, float).reshape(rows, f_old), np.asarray(var, float).reshape(rows, f_old)
+        c = W / np.sqrt(v + eps)
+        b = bias - (c * m).sum(axis=(1, 2))
+        C = np.zeros((n_out, rows, h_new + 1))
+        M, V = np.empty((rows, h_new + 1)), np.empty((rows, h_new + 1))
+        if sym_old:
+            C[..., :f_old], M[:, :f_old], V[:, :f_old] = c, m, v
+        else:
+            C[..., 0], M[:, 0], V[:, 0] = c[..., h_old], m[:, h_old], v[:, h_old]
+            for p in range(1, h_old + 1):
+                C[..., p] = c[..., h_old - p] + c[..., h_old + p]
+                M[:, p] = 0.5 * (m[:, h_old - p] + m[:, h_old + p])
+                V[:, p] = 0.5 * (v[:, h_old - p] + v[:, h_old + p])
+        M[:, h_old + 1:], V[:, h_old + 1:] = M[:, :1], V[:, :1]
+        return (C * np.sqrt(V + eps)).reshape(n_out, -1), b + (C * M).sum(axis=(1, 2)), M.reshape(-1), V.reshape(-1)
+
+    return fold
 
 
 def _window_widening(src, theirs: dict | None, mine: dict | None, shape_old: tuple, shape_new: tuple):
@@ -510,13 +586,14 @@ def train(
     env_id: str, algo: str = "ppo", timesteps: int | None = None, seed: int = 0, num_envs: int | None = None,
     out: str | Path | None = None, env_kwargs: dict | None = None, config_path=None, progress: bool = True,
     eval_episodes: int = 8, device: str = "cpu", threads: int = 1, verbose: int = 0, workers: int = 1,
-    init_from: str | Path | None = None, init_std: float | None = None,
+    init_from: str | Path | None = None, init_std: float | None = None, hyperparams: dict | None = None,
 ) -> dict:
     """Train, save and return the training record (what ``config.yaml`` holds).
 
     ``init_from``: a results folder whose policy the run starts from (:func:`warm_start`;
     ``{seed}`` in it is replaced by ``seed``), overriding the config's ``init_from``; ``init_std``
-    the exploration to restart from (overriding the config's ``init_std``)."""
+    the exploration to restart from (overriding the config's ``init_std``); ``hyperparams``: the
+    algorithm's keyword arguments in place of the config's (``--hp``; the record keeps the ones used)."""
     import torch
     import yaml
     from stable_baselines3 import PPO, SAC, TD3
@@ -529,6 +606,7 @@ def train(
         raise ValueError(f"--algo must be one of {ALGOS}, got {algo!r}")
     torch.set_num_threads(int(threads))
     cfg = load_config(env_id, algo, config_path)
+    cfg["hyperparams"] = {**cfg["hyperparams"], **(hyperparams or {})}
     kwargs = {**cfg["env_kwargs"], **(env_kwargs or {})}
     n_envs = int(num_envs or cfg["num_envs"])
     total = int(timesteps or cfg["timesteps"])
@@ -651,6 +729,9 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=None, help="results folder (default results/ENV_ID/ALGO-seedS)")
     p.add_argument("--config", default=None, help="YAML config (default baselines/configs/ENV_ID.yaml)")
     p.add_argument("--kw", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")
+    p.add_argument("--hp", action="append", metavar="KEY=VALUE",
+                   help="the algorithm's hyperparameter in place of the config's, VALUE in YAML (repeatable; "
+                        "e.g. --hp delta_std=0.01 --hp 'learning_rate={linear: [0.02, 0.002]}')")
     p.add_argument("--init", default=None, metavar="DIR",
                    help="start from the policy of this results folder ('{seed}' is replaced by --seed; "
                         "default: the config's init_from, if any); a linear shared law may come from a "
@@ -666,11 +747,19 @@ def main(argv=None) -> int:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--verbose", type=int, default=0, help="SB3 verbosity")
     args = p.parse_args(argv)
+    import yaml
+
     kw = parse_kwargs(args.kw)
+    hp = {}
+    for item in args.hp or []:
+        k, sep, v = item.partition("=")
+        if not sep or not k:
+            p.error(f"--hp expects KEY=VALUE, got {item!r}")
+        hp[k] = yaml.safe_load(v)
     rec = train(
         args.env_id, args.algo, args.timesteps, args.seed, args.num_envs, args.out, kw, args.config,
         progress=not args.quiet, eval_episodes=args.eval_episodes, device=args.device, threads=args.threads,
-        verbose=args.verbose, workers=args.workers, init_from=args.init, init_std=args.init_std,
+        verbose=args.verbose, workers=args.workers, init_from=args.init, init_std=args.init_std, hyperparams=hp,
     )
     out = args.out or f"results/{args.env_id}/{args.algo}-seed{args.seed}"
     print(f"trained {args.algo.upper()} on {args.env_id} for {rec['timesteps']} steps in {rec['wall_s']:.1f} s")

@@ -219,7 +219,8 @@ def test_every_id_has_a_training_config(env_id):
 
 
 @pytest.mark.parametrize("name,algo", [("RBCSuppress-v0-ra15k", "ppo"), ("RBCSuppress-v0-ars9", "ars"),
-                                       ("RBCSuppress-v0-ars9-long", "ars"), ("RBCSuppress-v0-ars9w3", "ars")])
+                                       ("RBCSuppress-v0-ars9-long", "ars"), ("RBCSuppress-v0-ars9w3", "ars"),
+                                       ("RBCSuppress-v0-ars9w3s", "ars")])
 def test_curriculum_configs_start_from_shipped_models_of_their_env(name, algo):
     """A curriculum stage's config, as its header's command reads it on a checkout: its
     ``init_from`` is a shipped model trained with the sensor planes of the stage's env, whose
@@ -331,6 +332,24 @@ def test_off_policy_configs_build_and_train(algo, tmp_path):
         lines = (tmp_path / "curve.csv").read_text().splitlines()[1:]
         n_delta = _train_module().load_config("RBCLinear-v0", "ars")["hyperparams"]["n_delta"]
         assert len(lines) >= 2 * n_delta and len(lines) % (2 * n_delta) == 0
+
+
+def test_hyperparameters_from_the_command_line_replace_the_configs(tmp_path):
+    """``--hp KEY=VALUE`` (YAML values): the run's algorithm gets them in place of the config's, and
+    its record says so; a malformed item is refused."""
+    pytest.importorskip("sb3_contrib")
+    import yaml
+
+    train = _train_module()
+    out = tmp_path / "ars"
+    assert train.main(["RBCLinear-v0", "--algo", "ars", "--timesteps", "64", "--num-envs", "2", "--out", str(out),
+                       "--eval-episodes", "0", "--quiet", "--hp", "delta_std=0.01",
+                       "--hp", "learning_rate={linear: [0.02, 0.002]}"]) == 0
+    hp = yaml.safe_load((out / "config.yaml").read_text())["hyperparams"]
+    assert hp["delta_std"] == 0.01 and hp["learning_rate"] == {"linear": [0.02, 0.002]}
+    assert hp["n_delta"] == train.load_config("RBCLinear-v0", "ars")["hyperparams"]["n_delta"]
+    with pytest.raises(SystemExit):
+        train.main(["RBCLinear-v0", "--algo", "ars", "--hp", "delta_std"])
 
 
 def test_ars_takes_linear_schedules_of_its_step_and_noise():
@@ -504,6 +523,59 @@ def test_a_linear_law_warm_starts_a_wider_window_as_itself(tmp_path):
         with pytest.raises(ValueError, match="observation shape"):
             train.warm_start(model2, venv2, source, "ars", multiagent=ma2)
         venv2.close()
+
+
+def test_a_symmetric_window_starts_from_a_law_as_its_mirror_symmetric_part(tmp_path):
+    """``init_from`` into a symmetric window (``multiagent: {symmetric: true}``: own reading, then the
+    mean of each pair): the shipped window-3 law becomes its part symmetric about the agent, on the
+    raw readings: a reading at one point of a pair moves the action by the mean of the source's two
+    gains there, the own point's gain unchanged; readings mirrored about the agent act as the
+    source's on their symmetric part (closed forms from the source's stencil, ``local_gains``);
+    the window-1 law goes in as itself.  A wider source is refused."""
+    from sb3_contrib import ARS
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from flowenvs.benchmark import SHIPPED_MODELS
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    train = _train_module()
+    root = SHIPPED_MODELS / "RBCSuppress-v0"
+    nine = tuple(round(0.1 * i, 1) for i in range(1, 10))
+    kw = dict(nx=16, nz=17, n_act=8, n_obs=8, sensor_heights=nine)
+    env = gym.make("RBCSuppress-v0", Ra=6.5e4, initial_state="modes", **kw)
+
+    def run(window, src):
+        ma = dict(window=window, history=1, local_weight=0.0, symmetric=True)
+        venv = VecNormalize(train._make_vec("RBCSuppress-v0", 1, kw, ma), norm_reward=False, training=False)
+        model = ARS("LinearPolicy", venv, seed=0, device="cpu", policy_kwargs={"with_bias": True}, zero_policy=False)
+        rec = train.warm_start(model, venv, src, "ars", multiagent=ma)
+        out = tmp_path / f"w{window}-{src.name}"
+        out.mkdir()
+        model.save(out / "model.zip")
+        venv.save(str(out / "vecnormalize.pkl"))
+        (out / "config.yaml").write_text(yaml.safe_dump({"algo": "ars", "multiagent": ma, "env_kwargs": kw}))
+        venv.close()
+        return rec, SB3Agent.load(out, env=env)
+
+    import yaml
+
+    src = root / "ars9w3-ra65k-seed2"
+    K = SB3Agent.load(src, env=env).local_gains(env)  # (9, 3): left, own, right
+    assert np.abs(K[:, 0] - K[:, 2]).max() > 0.05 * np.abs(K).max()  # the source is not symmetric (8.5%)
+    rec, agent = run(3, src)
+    assert rec["window"] == [3, 3] and rec["symmetric"] == [False, True]
+    assert agent.view.agent_obs_shape == (9, 2)
+    Ks = agent.local_gains(env)
+    np.testing.assert_allclose(Ks, 0.5 * (K + K[:, ::-1]), rtol=0, atol=1e-7 * np.abs(K).max())  # 3.5e-9 measured
+    rec1, agent1 = run(5, root / "ars9-ra525k-seed0")  # window 1 into a symmetric window of 5: itself
+    K1 = SB3Agent.load(root / "ars9-ra525k-seed0", env=env).local_gains(env)
+    assert rec1["window"] == [1, 5]
+    want = np.zeros((9, 5))
+    want[:, 2] = K1
+    np.testing.assert_allclose(agent1.local_gains(env), want, rtol=0, atol=1e-7 * np.abs(K1).max())
+    with pytest.raises(ValueError, match="no wider"):
+        run(1, src)
+    env.close()
 
 
 def test_ars_warm_started_from_a_linear_ppo_learner_acts_as_it_does():

@@ -14,7 +14,7 @@ import pytest
 
 import flowenvs  # noqa: F401
 from flowenvs.controllers import ProportionalController
-from flowenvs.linear.rbc_design import design_local_law, local_law_growth
+from flowenvs.linear.rbc_design import design_local_law, design_stencil_law, local_law_growth, stencil_gains
 from repo_scripts import load_script
 
 
@@ -36,6 +36,50 @@ def test_local_law_design_closed_form():
         design_local_law(ms, dt, starts=[(1.0, 2.0)])
     with pytest.raises(ValueError, match="one-input model with 2 outputs"):
         local_law_growth(ms, [1.0, 2.0], dt)
+
+
+def test_stencil_law_design_closed_form():
+    """Three loops ``x+ = a_j x + u`` at ``k dx = 0, pi/2, pi`` (a = 2, 1, 0), each with a pole 0.5
+    that no gain moves: no single gain holds all three (the best, g = 1, leaves |1 - g| = 1 at
+    the two outer loops: growth 0), the symmetric stencil ``[s, c, s]`` (gains ``c + 2 s cos(k dx)``
+    = 2, 1, 0 at c = 1, s = 1/2) brings all three to the floor ``log(0.5) / dt``."""
+    dt, dx = 0.01, 1.0
+    ks = np.array([0.0, np.pi / 2, np.pi])
+    ms = [SimpleNamespace(A=np.diag([a, 0.5]), B=np.array([[1.0], [0.0]]), C=np.array([[1.0, 0.0]])) for a in (2.0, 1.0, 0.0)]
+    one = design_local_law(ms, dt, starts=[(0.3,)])
+    assert abs(one.sigma_max) < 0.5  # 0 at g = 1
+    d = design_stencil_law(ms, ks, dx, dt, 3, starts=[one.gains])
+    assert d.gains.shape == (1, 3) and d.gains[0, 0] == d.gains[0, 2]
+    assert abs(d.sigma_max - np.log(0.5) / dt) < 1e-6 * abs(np.log(0.5) / dt)
+    g = stencil_gains(d.gains, ks, dx)[:, 0]
+    assert np.all(np.abs(np.array([2.0, 1.0, 0.0]) - g) <= 0.5 + 1e-9)
+    np.testing.assert_allclose(d.sigma, local_law_growth(ms, stencil_gains(d.gains, ks, dx), dt))
+    with pytest.raises(ValueError, match="odd window of at least 3"):
+        design_stencil_law(ms, ks, dx, dt, 2, starts=[one.gains])
+    with pytest.raises(ValueError, match="each start needs 1 gains"):
+        design_stencil_law(ms, ks, dx, dt, 3, starts=[np.zeros((1, 5))])
+
+
+def test_a_stencil_law_acts_on_the_neighbours_and_grows_as_its_model_says():
+    """``ProportionalController`` with a stencil ``(planes, 3)`` (2D, sensor points on the actuator
+    points): the wall temperature at x_j is ``-sum_i,o K[i, 1 + o] theta(x_{j + o}, z_i)``; on
+    the DNS from small modes (Ra 1e4, 32 x 13) Nu - 1 grows late at twice the largest rate of
+    ``law_growth`` on the stencil (an unsymmetric one: complex gains per k)."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    kw = dict(nx=32, nz=13)
+    env = gym.make("RBCSuppress-v0", Ra=1e4, initial_state="modes", init_amplitude=1e-6, episode_time=1.2, **kw)
+    K = np.outer([12.1, 33.7, 13.3], [0.1, 0.3, 0.6])
+    law = ProportionalController.from_env(env, gains=K)
+    obs = np.random.default_rng(0).standard_normal((2,) + env.observation_space.shape)
+    theta_c = -(K[:, 0] @ np.roll(obs, 1, axis=-1) + K[:, 1] @ obs + K[:, 2] @ np.roll(obs, -1, axis=-1))
+    np.testing.assert_allclose(law.act(obs, None) * env.unwrapped.config.theta_max, theta_c, rtol=1e-12)
+    ks, sigma = ProportionalController.law_growth(env, K)
+    r = onset.summarise(onset.episode(env, law, seed=0))
+    assert sigma.max() > 5.0 and abs(r["growth_late"] / (2 * sigma.max()) - 1.0) < 0.005, (r["growth_late"], sigma.max())
+    with pytest.raises(ValueError, match="odd window"):
+        ProportionalController.from_env(env, gains=K[:, :2])
+    with pytest.raises(ValueError, match="n_obs = n_act"):
+        ProportionalController.local_design(gym.make("RBCSuppress-v0", n_obs=16, **kw), window=3)
 
 
 def local_law_growth_of(env, gains):

@@ -33,6 +33,27 @@ def test_windows_are_the_observation_seen_from_each_agent():
     np.testing.assert_array_equal(w1[:, 1:], w[:, :-1])
 
 
+def test_a_symmetric_window_is_the_window_folded_about_the_agent():
+    """``symmetric``: per row the own reading, then the mean of the two readings 1, 2, 3 points away;
+    the flow seen in a mirror about an agent gives that agent the same view."""
+    cfg = _cfg("RBCSuppress-v0", nx=32, nz=17)
+    full, sym = LocalView(cfg, window=7), LocalView(cfg, window=7, symmetric=True)
+    assert sym.agent_obs_shape == (3, 4) and sym.settings()["symmetric"] is True
+    obs = np.random.default_rng(0).standard_normal((2,) + cfg.observation_shape).astype(np.float32)
+    w, s = full.windows(obs), sym.windows(obs)
+    assert s.shape == (2, 32, 3, 4)
+    np.testing.assert_array_equal(s[..., 0], w[..., 3])
+    for p in (1, 2, 3):
+        np.testing.assert_array_equal(s[..., p], 0.5 * (w[..., 3 - p] + w[..., 3 + p]))
+    mirrored = np.roll(obs[..., ::-1], 11, axis=-1)  # x -> -x about agent 5: point 5 + o -> 5 - o
+    np.testing.assert_array_equal(sym.windows(mirrored)[:, 5], s[:, 5])
+    assert not np.array_equal(full.windows(mirrored)[:, 5], w[:, 5])
+    with pytest.raises(ValueError, match="one horizontal direction"):
+        LocalView(_cfg("RBCSuppress3D-v0", nx=8, nz=17), window=3, symmetric=True)
+    with pytest.raises(ValueError, match="True or False"):
+        LocalView(cfg, window=3, symmetric="yes")
+
+
 def test_3d_windows_and_assembly_round_trip():
     cfg = _cfg("RBCSuppress3D-v0", nx=8, nz=17)
     view = LocalView(cfg, window=3)

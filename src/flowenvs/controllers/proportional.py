@@ -39,7 +39,11 @@ class ProportionalController(Controller):
         The env's action scale (theta_c = theta_max * action).
     gains : sequence of float, optional
         One gain per sensor plane (then ``gain`` and ``plane`` are not used; pass
-        ``gain=0, plane=0``, or build with ``from_env(env, gains=...)``).
+        ``gain=0, plane=0``, or build with ``from_env(env, gains=...)``).  In 2D, with the
+        sensor points on the actuator points, a stencil ``(planes, w)`` (odd ``w``) reads the
+        neighbouring points too: ``theta_c(x_j) = -sum_i,o gains[i, h + o] theta(x_{j + o}, z_i)``,
+        ``h = w // 2`` (a designed one: :meth:`local_design` with ``window``; a learned one:
+        ``SharedPolicyAgent.local_gains``).
     """
 
     def __init__(self, gain: float, plane: int, obs_shape, action_shape, theta_max: float, gains=None):
@@ -50,8 +54,13 @@ class ProportionalController(Controller):
         self.theta_max = float(theta_max)
         if gains is not None:
             g = np.asarray(gains, dtype=float)
-            if g.shape != (self.obs_shape[0],) or not np.all(np.isfinite(g)):
-                raise ValueError(f"gains must be {self.obs_shape[0]} finite numbers (one per sensor plane), got {gains!r}")
+            stencil = (g.ndim == 2 and g.shape[0] == self.obs_shape[0] and g.shape[1] % 2 == 1
+                       and len(self.obs_shape) == 2 and self.action_shape == self.obs_shape[1:]
+                       and g.shape[1] <= self.obs_shape[1])
+            if not (g.shape == (self.obs_shape[0],) or stencil) or not np.all(np.isfinite(g)):
+                raise ValueError(f"gains must be {self.obs_shape[0]} finite numbers (one per sensor plane), or in 2D "
+                                 f"with the sensor points on the actuator points a ({self.obs_shape[0]}, odd window) "
+                                 f"stencil, got {gains!r}")
             self.gains, self.gain, self.plane = g, None, None
             return
         if not np.isfinite(gain):
@@ -81,7 +90,8 @@ class ProportionalController(Controller):
         return cls(gain, plane, obs_space.shape, act_space.shape, cfg.theta_max)
 
     @classmethod
-    def local_design(cls, env, model_nz: int | None = 17, maxiter: int = 400, starts=None, Ra_design=None):
+    def local_design(cls, env, model_nz: int | None = 17, maxiter: int = 400, starts=None, Ra_design=None,
+                     window: int = 1):
         """The static local law (one gain per sensor plane, the same at every point) designed
         for the env's plant at its own Ra (or at ``Ra_design``, for a schedule in Ra): the gains
         minimising the largest closed-loop growth rate of the conduction state over the
@@ -98,22 +108,48 @@ class ProportionalController(Controller):
         ``k_design`` (the |k| of the models, 1/d) and ``Ra_design``.  Modes the lines do not
         resolve are not fed back (the design does not see them; see the onset map's linear
         picture).  The plant's finite walls, if any, are in the models; an actuator lag is
-        not.  Cost: a few seconds in 2D, longer in 3D (one model per distinct |k|)."""
-        from ..linear.rbc_design import design_local_law, local_law_growth
+        not.  Cost: a few seconds in 2D, longer in 3D (one model per distinct |k|).
+
+        ``window`` (odd, 2D, ``n_obs = n_act``): a law that also reads the sensor points up to
+        ``window // 2`` to either side, symmetric about its own point (the form of a learned law
+        of a mirror-symmetric window, ``multiagent: {window: w, symmetric: true}``): the stencil
+        of :func:`~flowenvs.linear.rbc_design.design_stencil_law`, shape ``(planes, window)``,
+        from ``starts`` (default: the window-1 design); a minute or more at nine planes."""
+        from ..linear.rbc_design import design_local_law, design_stencil_law, local_law_growth, stencil_gains
 
         u = getattr(env, "unwrapped", env)
         if tuple(getattr(u.config, "actuated_walls", ("lower",))) != ("lower",):
             raise ValueError("local_design: the law drives the lower wall only (the env actuates both)")
+        if int(window) != window or window < 1 or window % 2 == 0:
+            raise ValueError(f"local_design: the window must be an odd number of points, got {window!r}")
         Ra = float(u.params.Ra if Ra_design is None else Ra_design)
         ks, models = cls.linear_models(env, Ra=Ra)
         dt_env = u.params.dt * u.config.control_interval
-        design = design_local_law(models(u.params.nz if model_nz is None else int(model_nz)), dt_env, starts=starts,
-                                  maxiter=maxiter)
+        design_models = models(u.params.nz if model_nz is None else int(model_nz))
+        if window == 1:
+            design = design_local_law(design_models, dt_env, starts=starts, maxiter=maxiter)
+            per_k = design.gains
+        else:
+            dx = cls._stencil_spacing(u)
+            if starts is None:
+                starts = [design_local_law(design_models, dt_env, maxiter=maxiter).gains]
+            design = design_stencil_law(design_models, ks, dx, dt_env, int(window), starts, maxiter=maxiter)
+            per_k = stencil_gains(design.gains, ks, dx)
         c = cls.from_env(env, gains=design.gains)
         c.design, c.k_design, c.Ra_design = design, ks, Ra
         c.sigma_plant = (design.sigma_max if model_nz is None
-                         else float(local_law_growth(models(u.params.nz), design.gains, dt_env).max()))
+                         else float(local_law_growth(models(u.params.nz), per_k, dt_env).max()))
         return c
+
+    @staticmethod
+    def _stencil_spacing(u) -> float:
+        """The spacing of the sensor points a stencil law reads (the actuator points'), or
+        ``ValueError`` where a stencil is not defined."""
+        if u.params.ndim != 2:
+            raise ValueError("a stencil of gains is defined for the 2D plant only")
+        if u.config.n_act != u.config.n_obs:
+            raise ValueError("a stencil needs the sensor points on the actuator points (n_obs = n_act)")
+        return 2 * np.pi / (float(u.params.alpha_x) * u.config.n_act)
 
     @staticmethod
     def linear_models(env, Ra=None):
@@ -163,16 +199,17 @@ class ProportionalController(Controller):
         ks, models = cls.linear_models(env, Ra=Ra)
         g = np.atleast_1d(np.asarray(gains, dtype=float))
         if g.ndim == 2:
-            if u.params.ndim != 2:
-                raise ValueError("law_growth: a stencil of gains is defined for the 2D plant only")
-            if u.config.n_act != u.config.n_obs:
-                raise ValueError("law_growth: a stencil needs the sensor points on the actuator points (n_obs = n_act)")
-            g = stencil_gains(g, ks, 2 * np.pi / (float(u.params.alpha_x) * u.config.n_act))
+            g = stencil_gains(g, ks, cls._stencil_spacing(u))
         elif g.ndim != 1:
             raise ValueError(f"law_growth: gains (planes,) or a 2D stencil (planes, window), got {g.shape}")
         return ks, local_law_growth(models(u.params.nz), g, u.params.dt * u.config.control_interval)
 
     def act(self, obs, episode_start):
+        if self.gains is not None and self.gains.ndim == 2:  # a stencil: K[:, h + o] on the point o to the right
+            h = self.gains.shape[1] // 2
+            s = sum(np.tensordot(self.gains[:, h + o], np.roll(obs, -o, axis=-1), axes=([0], [1]))
+                    for o in range(-h, h + 1))
+            return -s / self.theta_max
         if self.gains is not None:
             s = np.tensordot(self.gains, obs, axes=([0], [1]))  # (B, *points)
             return -resample_periodic(s, self.action_shape) / self.theta_max
@@ -181,6 +218,8 @@ class ProportionalController(Controller):
         return -self.gain * s / self.theta_max
 
     def __repr__(self) -> str:
+        if self.gains is not None and self.gains.ndim == 2:
+            return f"ProportionalController(stencil of {self.gains.shape[1]} points over {self.gains.shape[0]} planes)"
         if self.gains is not None:
             return f"ProportionalController(gains={tuple(float(g) for g in self.gains)})"
         return f"ProportionalController(gain={self.gain:g}, plane={self.plane})"

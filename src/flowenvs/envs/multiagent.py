@@ -158,13 +158,20 @@ class LocalView:
         Factor on every reading the agents see (default 1).  For training without
         observation normalisation on a plant whose readings are far from O(1) (the linear
         twin's start has theta of about 1e-2).
+    symmetric : bool
+        See the window folded about the agent (one horizontal direction only): per row the
+        own reading, then the mean of the two readings 1, 2, ..., ``window // 2`` points away
+        on either side, ``window // 2 + 1`` values in place of ``window``.  Any policy of
+        these is then the same seen in a mirror (``x -> -x``), as the convection between
+        isothermal walls is: a linear law is a stencil symmetric about the agent, whose gains on
+        the mode ``exp(i k x)`` are real.
 
     The observation grid must match the actuator grid (``n_obs == n_act``): agent ``j``
     sits at the sensor column ``j``.
     """
 
     def __init__(self, config, window: int | None = None, history: int = 1, local_weight: float = 0.5,
-                 obs_scale: float = 1.0):
+                 obs_scale: float = 1.0, symmetric: bool = False):
         self.layout = agent_layout(config)
         obs_shape = tuple(config.observation_shape)
         act_shape = tuple(config.action_shape)
@@ -189,6 +196,12 @@ class LocalView:
             raise ValueError(f"obs_scale must be positive and finite, got {obs_scale!r}")
         self.window, self.history, self.local_weight = int(window), int(history), float(local_weight)
         self.obs_scale = float(obs_scale)
+        if symmetric not in (True, False):
+            raise ValueError(f"symmetric must be True or False, got {symmetric!r}")
+        if symmetric and len(self.spatial) != 1:
+            raise ValueError(f"a symmetric window folds one horizontal direction; this env's actuators have "
+                             f"{len(self.spatial)}")
+        self.symmetric = bool(symmetric)
         self.obs_shape, self.action_shape = obs_shape, act_shape
         self.rows = len(self.layout.groups[0][1])
         self.points = int(np.prod(self.spatial))
@@ -197,12 +210,14 @@ class LocalView:
         offsets = np.arange(-h, h + 1)
         # gather index per spatial axis: (points along axis, window)
         self._idx = [(np.arange(m)[:, None] + offsets[None, :]) % m for m in self.spatial]
-        self.agent_obs_shape = (self.history * self.rows,) + (self.window,) * len(self.spatial)
+        per_axis = h + 1 if self.symmetric else self.window
+        self.agent_obs_shape = (self.history * self.rows,) + (per_axis,) * len(self.spatial)
         self._buf = None
 
     # ---------------------------------------------------------------- observations
     def windows(self, obs: np.ndarray) -> np.ndarray:
-        """``(B, *obs_shape)`` -> ``(B, n_agents, rows, *window)`` (signed, per group)."""
+        """``(B, *obs_shape)`` -> ``(B, n_agents, rows, *window)`` (signed, per group; the window
+        folded, ``window // 2 + 1`` values, where ``symmetric``)."""
         obs = np.asarray(obs, dtype=np.float32)
         out = []
         for _, rows, osign, _ in self.layout.groups:
@@ -210,6 +225,9 @@ class LocalView:
             if len(self.spatial) == 1:
                 w = x[:, :, self._idx[0]]  # (B, rows, n, win)
                 w = np.moveaxis(w, 2, 1)  # (B, n, rows, win)
+                if self.symmetric:  # own, then the means of the pairs 1, 2, ... points away
+                    h = self.window // 2
+                    w = np.concatenate([w[..., h:h + 1], 0.5 * (w[..., h + 1:] + w[..., h - 1::-1][..., :h])], axis=-1)
             else:
                 iy, ix = self._idx
                 w = x[:, :, iy[:, None, :, None], ix[None, :, None, :]]  # (B, rows, ny, nx, wy, wx)
@@ -274,4 +292,4 @@ class LocalView:
 
     def settings(self) -> dict:
         return {"window": self.window, "history": self.history, "local_weight": self.local_weight,
-                "obs_scale": self.obs_scale}
+                "obs_scale": self.obs_scale, "symmetric": self.symmetric}

@@ -48,7 +48,7 @@ class FlowParallelEnv(ParallelEnv):
     ----------
     env_id : str
         A registered convection or channel id (``RBCSuppress-v0``, ``ChannelDrag-v0``, ...).
-    window, history, local_weight, obs_scale :
+    window, history, local_weight, obs_scale, symmetric :
         See :class:`~flowenvs.envs.multiagent.LocalView`.
     **kwargs :
         Keyword arguments of the env (``n_obs`` must equal ``n_act``).
@@ -57,11 +57,11 @@ class FlowParallelEnv(ParallelEnv):
     metadata = {"name": "flowenvs_parallel_v0", "render_modes": ["rgb_array"]}
 
     def __init__(self, env_id: str, window=None, history: int = 1, local_weight: float = 0.5,
-                 obs_scale: float = 1.0, render_mode=None, **kwargs):
+                 obs_scale: float = 1.0, symmetric: bool = False, render_mode=None, **kwargs):
         self.env = gym.make(env_id, render_mode=render_mode, **kwargs).unwrapped
         self.render_mode = render_mode
         self.view = LocalView(self.env.config, window=window, history=history, local_weight=local_weight,
-                              obs_scale=obs_scale)
+                              obs_scale=obs_scale, symmetric=symmetric)
         self.possible_agents = [f"agent_{k}" for k in range(self.view.n_agents)]
         self.agents: list[str] = []
         b = float(self.env.config.observation_bound) * self.view.obs_scale

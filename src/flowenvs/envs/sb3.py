@@ -171,18 +171,20 @@ class SharedPolicyVecEnv(VecEnv):
     ----------
     venv : gymnasium.vector.VectorEnv
         A flowenvs batched env (``vector_entry_point``).
-    window, history, local_weight, obs_scale :
+    window, history, local_weight, obs_scale, symmetric :
         See :class:`flowenvs.envs.multiagent.LocalView`.
     """
 
-    def __init__(self, venv, window=None, history: int = 1, local_weight: float = 0.5, obs_scale: float = 1.0):
+    def __init__(self, venv, window=None, history: int = 1, local_weight: float = 0.5, obs_scale: float = 1.0,
+                 symmetric: bool = False):
         from gymnasium import spaces
 
         from .multiagent import LocalView
 
         self.inner = SB3VecEnv(venv)
         cfg = getattr(venv, "config", None) or venv.unwrapped.config
-        self.view = LocalView(cfg, window=window, history=history, local_weight=local_weight, obs_scale=obs_scale)
+        self.view = LocalView(cfg, window=window, history=history, local_weight=local_weight, obs_scale=obs_scale,
+                              symmetric=symmetric)
         b = float(cfg.observation_bound) * self.view.obs_scale
         self.members = self.inner.num_envs
         self.n_agents = self.view.n_agents

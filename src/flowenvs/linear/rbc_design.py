@@ -66,7 +66,7 @@ from .rbc_statespace import DiscreteModel, discrete_model
 
 __all__ = ["ModeDesign", "design_mode", "cached_design", "dlqr_gain", "kalman_gain", "reduce_model",
            "closed_loop_matrix", "REDUCTIONS", "LocalLawDesign", "local_law_growth", "stencil_gains",
-           "design_local_law"]
+           "design_local_law", "design_stencil_law"]
 
 
 # ----------------------------------------------------------------------------- gains
@@ -337,9 +337,11 @@ def cached_design(
 @dataclass(frozen=True)
 class LocalLawDesign:
     """A static output feedback ``u = -gains . y`` (one gain per sensor output, the same at
-    every wavenumber) designed by :func:`design_local_law`: its gains, the largest
-    closed-loop growth rate over the design models (``sigma_max``, 1 / diffusion time) and
-    the rate of each model (``sigma``, in their order)."""
+    every wavenumber) designed by :func:`design_local_law`, or a symmetric stencil of such
+    gains over neighbouring points (``gains`` of shape ``(n_out, window)``) by
+    :func:`design_stencil_law`: its gains, the largest closed-loop growth rate over the design
+    models (``sigma_max``, 1 / diffusion time) and the rate of each model (``sigma``, in their
+    order)."""
 
     gains: np.ndarray
     sigma_max: float
@@ -407,3 +409,56 @@ def design_local_law(models, dt_env: float, starts=None, maxiter: int = 400) -> 
             best = r
     sig = local_law_growth(models, best.x, dt_env)
     return LocalLawDesign(gains=np.asarray(best.x, dtype=float), sigma_max=float(sig.max()), sigma=sig)
+
+
+def design_stencil_law(models, ks, dx: float, dt_env: float, window: int, starts, maxiter: int = 300) -> LocalLawDesign:
+    """The static local law of ``window`` neighbouring points, symmetric about its own point, of
+    smallest worst-case growth: the stencil ``K`` (``(n_out, window)``, ``K[:, h + o] = K[:, h - o]``)
+    minimising the largest closed-loop growth rate over ``models`` (one per wavenumber of ``ks``,
+    1/d; the points ``dx`` apart), whose gains at each k are :func:`stencil_gains` (real).  From each
+    of ``starts`` (window-1 gains ``(n_out,)``, placed at the centre, or stencils ``(n_out, w)`` of
+    at most ``window`` points, their symmetric part), by BFGS on a smooth maximum of the rates
+    (``tau log sum exp(sigma / tau)``, tau = 3, 1, 0.3 per diffusion time) and then Nelder-Mead on
+    the maximum itself, the best end kept.  As :func:`design_local_law`: a local optimum of a
+    nonsmooth minimax, not a proof that no better stencil exists."""
+    from scipy.optimize import minimize
+    from scipy.special import logsumexp
+
+    window = int(window)
+    if window < 3 or window % 2 == 0:
+        raise ValueError(f"a stencil law needs an odd window of at least 3 points, got {window!r}")
+    h = window // 2
+    n_out = models[0].C.shape[0]
+    ks = np.asarray(ks, dtype=float)
+    if ks.shape != (len(models),):
+        raise ValueError(f"one wavenumber per model is needed, got {ks.shape} for {len(models)} models")
+
+    def stencil(p):
+        q = np.asarray(p, dtype=float).reshape(n_out, h + 1)  # own, then 1, 2, ... points away
+        return np.concatenate([q[:, :0:-1], q], axis=1)
+
+    def rates(p):
+        return local_law_growth(models, stencil_gains(stencil(p), ks, dx), dt_env)
+
+    best = None
+    for x0 in starts:
+        x0 = np.asarray(x0, dtype=float)
+        p = np.zeros((n_out, h + 1))
+        if x0.shape == (n_out,):
+            p[:, 0] = x0
+        elif x0.ndim == 2 and x0.shape[0] == n_out and x0.shape[1] % 2 == 1 and x0.shape[1] <= window:
+            s = 0.5 * (x0 + x0[:, ::-1])
+            p[:, : x0.shape[1] // 2 + 1] = s[:, x0.shape[1] // 2:]
+        else:
+            raise ValueError(f"each start needs {n_out} gains or an ({n_out}, w) stencil of odd w <= {window}, "
+                             f"got the shape {x0.shape}")
+        x = p.ravel()
+        for tau in (3.0, 1.0, 0.3):
+            x = minimize(lambda y, t=tau: t * logsumexp(rates(y) / t), x, method="BFGS",
+                         options=dict(maxiter=int(maxiter))).x
+        r = minimize(lambda y: rates(y).max(), x, method="Nelder-Mead",
+                     options=dict(maxiter=20 * int(maxiter), xatol=1e-3, fatol=1e-3))
+        if best is None or r.fun < best.fun:
+            best = r
+    sig = rates(best.x)
+    return LocalLawDesign(gains=stencil(best.x), sigma_max=float(sig.max()), sigma=sig)
