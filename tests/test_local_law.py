@@ -82,6 +82,25 @@ def test_a_stencil_law_acts_on_the_neighbours_and_grows_as_its_model_says():
         ProportionalController.local_design(gym.make("RBCSuppress-v0", n_obs=16, **kw), window=3)
 
 
+def test_a_designed_symmetric_stencil_holds_2e4_faster_than_the_window_1_law():
+    """``local_design(env, window=3)`` at Ra 2e4 (32 x 17, 32 actuators, dt 4e-4, 5 steps per env
+    step; models of the plant's nz): from the window-1 design (-1.4 per diffusion time) the
+    symmetric stencil reaches -7.3, its neighbour gains a tenth of the own-point ones; the DNS
+    from rms theta 1e-3 under it ends at Nu - 1 = 7.9e-12 after 1.2 diffusion times, where the
+    window-1 law's rate alone would leave some 4e-8.  About 50 s."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    env = gym.make("RBCSuppress-v0", Ra=2e4, nx=32, nz=17, dt=4e-4, control_interval=5, initial_state="modes",
+                   init_amplitude=1e-3, episode_time=1.2)
+    one = ProportionalController.local_design(env, model_nz=None)
+    law = ProportionalController.local_design(env, model_nz=None, window=3)
+    assert -2.0 < one.sigma_plant < -1.0 and law.sigma_plant < -7.0, (one.sigma_plant, law.sigma_plant)
+    K = law.gains
+    assert K.shape == (3, 3) and np.array_equal(K, K[:, ::-1]) and np.abs(K[:, [0, 2]]).max() < 0.1 * np.abs(K[:, 1]).max()
+    assert ProportionalController.law_growth(env, K)[1].max() == pytest.approx(law.sigma_plant, abs=1e-9)
+    r = onset.summarise(onset.episode(env, law, seed=0))
+    assert r["held"] and r["final"] < 1e-10, r["final"]
+
+
 def local_law_growth_of(env, gains):
     from flowenvs.linear.rbc_statespace import discrete_model
 
