@@ -47,6 +47,7 @@ from tqdm import tqdm  # noqa: E402
 import flowenvs  # noqa: E402,F401
 from flowenvs.benchmark import SHIPPED_MODELS  # noqa: E402
 from flowenvs.controllers import ProportionalController  # noqa: E402
+from flowenvs.controllers.proportional import gains_text  # noqa: E402
 from flowenvs.controllers.sb3_agent import SB3Agent, SharedPolicyAgent  # noqa: E402
 
 ENVS = ("RBCSuppress-v0", "RBCSuppress3D-v0")
@@ -86,13 +87,6 @@ def growth(env, K, Ra: float) -> tuple[float, float]:
 def law_row(name: str, env_id: str, trained_ra, K, rates: dict) -> dict:
     return dict(name=name, env=env_id, trained_ra=trained_ra, gains=np.round(np.asarray(K, dtype=float), 4).tolist(),
                 growth={f"{ra:g}": [round(s, 3), k] for ra, (s, k) in rates.items()})
-
-
-def gains_text(K) -> str:
-    """``(K1, K2, ...)``; a stencil (a law of a wider window) per plane, ``[left, own, right]``."""
-    if K and isinstance(K[0], list):
-        return "(" + ", ".join("[" + " ".join(f"{k:.2f}" for k in row) + "]" for row in K) + ")"
-    return "(" + ", ".join(f"{k:.2f}" for k in K) + ")"
 
 
 def table(rows: list[dict], ras: list[float]) -> str:

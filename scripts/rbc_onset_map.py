@@ -260,6 +260,7 @@ def learned_law(env, agent) -> dict:
     (``SharedPolicyAgent.local_gains``) and their largest closed-loop growth rate on the DNS's
     discrete linear model of this env (its grid, step and Ra); empty for other policies."""
     from flowenvs.controllers import ProportionalController
+    from flowenvs.controllers.proportional import gains_text
 
     if not hasattr(agent, "local_gains"):
         return {}
@@ -269,9 +270,8 @@ def learned_law(env, agent) -> dict:
         return dict(detail=str(e).removeprefix("local_gains: "))
     sigma = float(ProportionalController.law_growth(env, K)[1].max())
     K = np.asarray(K, dtype=float)
-    text = ", ".join(f"{g:.1f}" if K.ndim == 1 else "[" + " ".join(f"{v:.1f}" for v in g) + "]" for g in K)
     return dict(gains=K.tolist(), sigma_linear=sigma,
-                detail=f"K = ({text}){' (per plane: left, own, right point)' if K.ndim == 2 else ''}, "
+                detail=f"K = {gains_text(K, 1)}{' (per plane: left, own, right point)' if K.ndim == 2 else ''}, "
                        f"linear sigma_max {sigma:.1f}")
 
 

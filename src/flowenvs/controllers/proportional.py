@@ -20,7 +20,16 @@ import numpy as np
 
 from .base import Controller, resample_periodic
 
-__all__ = ["ProportionalController"]
+__all__ = ["ProportionalController", "gains_text"]
+
+
+def gains_text(K, digits: int = 2) -> str:
+    """A local law's gains as text: ``(K1, K2, ...)``, one per sensor plane, or for a stencil
+    ``(planes, w)`` one ``[left ... own ... right]`` per plane."""
+    K = np.asarray(K, dtype=float)
+    if K.ndim == 2:
+        return "(" + ", ".join("[" + " ".join(f"{v:.{digits}f}" for v in row) + "]" for row in K) + ")"
+    return "(" + ", ".join(f"{v:.{digits}f}" for v in K.ravel()) + ")"
 
 
 class ProportionalController(Controller):
@@ -219,7 +228,7 @@ class ProportionalController(Controller):
 
     def __repr__(self) -> str:
         if self.gains is not None and self.gains.ndim == 2:
-            return f"ProportionalController(stencil of {self.gains.shape[1]} points over {self.gains.shape[0]} planes)"
+            return f"ProportionalController(stencil={gains_text(self.gains, 3)})"
         if self.gains is not None:
             return f"ProportionalController(gains={tuple(float(g) for g in self.gains)})"
         return f"ProportionalController(gain={self.gain:g}, plane={self.plane})"
