@@ -60,22 +60,18 @@ def test_stencil_law_design_closed_form():
         design_stencil_law(ms, ks, dx, dt, 3, starts=[np.zeros((1, 5))])
 
 
-def test_a_stencil_law_acts_on_the_neighbours_and_grows_as_its_model_says():
+def test_a_stencil_law_acts_on_the_neighbours():
     """``ProportionalController`` with a stencil ``(planes, 3)`` (2D, sensor points on the actuator
-    points): the wall temperature at x_j is ``-sum_i,o K[i, 1 + o] theta(x_{j + o}, z_i)``; on
-    the DNS from small modes (Ra 1e4, 32 x 13) Nu - 1 grows late at twice the largest rate of
-    ``law_growth`` on the stencil (an unsymmetric one: complex gains per k)."""
-    onset = load_script("scripts/rbc_onset_map.py")
+    points): the wall temperature at x_j is ``-sum_i,o K[i, 1 + o] theta(x_{j + o}, z_i)`` (its
+    growth in the DNS against ``law_growth``: tests/test_multiagent.py's learned stencil and the
+    designed one below); an even window or sensors off the actuator points are refused."""
     kw = dict(nx=32, nz=13)
-    env = gym.make("RBCSuppress-v0", Ra=1e4, initial_state="modes", init_amplitude=1e-6, episode_time=1.2, **kw)
+    env = gym.make("RBCSuppress-v0", Ra=1e4, initial_state="modes", **kw)
     K = np.outer([12.1, 33.7, 13.3], [0.1, 0.3, 0.6])
     law = ProportionalController.from_env(env, gains=K)
     obs = np.random.default_rng(0).standard_normal((2,) + env.observation_space.shape)
     theta_c = -(K[:, 0] @ np.roll(obs, 1, axis=-1) + K[:, 1] @ obs + K[:, 2] @ np.roll(obs, -1, axis=-1))
     np.testing.assert_allclose(law.act(obs, None) * env.unwrapped.config.theta_max, theta_c, rtol=1e-12)
-    ks, sigma = ProportionalController.law_growth(env, K)
-    r = onset.summarise(onset.episode(env, law, seed=0))
-    assert sigma.max() > 5.0 and abs(r["growth_late"] / (2 * sigma.max()) - 1.0) < 0.005, (r["growth_late"], sigma.max())
     with pytest.raises(ValueError, match="odd window"):
         ProportionalController.from_env(env, gains=K[:, :2])
     with pytest.raises(ValueError, match="n_obs = n_act"):
