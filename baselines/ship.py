@@ -7,7 +7,8 @@ Command (from the repository root; needs the ``rl`` extra)::
         [--check-time T] [--check-seed S] [--check-kw KEY=VALUE ...]
 
 Copies ``model.zip``, ``vecnormalize.pkl``, ``config.yaml``, ``curve.csv`` and
-``curve.png`` (each must be under 1 MB), then runs one deterministic episode of
+``curve.png`` (each must be under 1 MB; in the copied ``config.yaml`` the sources of the run's
+``init_from`` chain that are shipped are named ``ENV_ID/NAME``, not by this machine's paths), then runs one deterministic episode of
 ``--check-time`` (default: 0.1 of the env's time unit, a short episode) from seed
 ``--check-seed`` with the shipped copy and writes ``check.yaml``: the env kwargs, the seed,
 the return and the final Nu - 1 (convection) or drag (channel).
@@ -29,6 +30,36 @@ from pathlib import Path  # noqa: E402
 MODELS = Path(__file__).resolve().parents[1] / "src" / "flowenvs" / "models"
 FILES = ("model.zip", "vecnormalize.pkl", "config.yaml", "curve.csv", "curve.png")
 MAX_BYTES = 1_000_000
+
+
+def portable_sources(rec: dict, models: Path = MODELS) -> int:
+    """Name the sources of a record's ``init_from`` chain (in place) by their shipped names
+    (``ENV_ID/NAME``, which ``baselines/train.py --init`` accepts) where they are shipped: a
+    path under ``models``, or a results folder whose ``model.zip`` is the very file of a shipped
+    model (the folder it was shipped from).  Paths to folders not shipped stay as they are (the
+    record of the machine that trained them).  Returns how many were renamed."""
+    import hashlib
+
+    from flowenvs.benchmark_episodes import shipped_name
+
+    digest = lambda f: hashlib.sha256(f.read_bytes()).hexdigest()  # noqa: E731
+    index = None
+    renamed = 0
+    node = rec.get("init_from")
+    while isinstance(node, dict):
+        path = node.get("path")
+        named = path is not None and not Path(str(path)).is_absolute() and (models / str(path) / "model.zip").is_file()
+        if path is not None and not named:
+            name = shipped_name(path, models)
+            if name is None and (Path(path) / "model.zip").is_file():
+                if index is None:
+                    index = {digest(m): m.parent.relative_to(models).as_posix() for m in models.glob("*/*/model.zip")}
+                name = index.get(digest(Path(path) / "model.zip"))
+            if name is not None:
+                node["path"] = name
+                renamed += 1
+        node = node.get("init_from")
+    return renamed
 
 
 def check_record(folder: Path, episode_time: float, seed: int, extra_kwargs: dict | None = None) -> dict:
@@ -80,6 +111,8 @@ def main(argv=None) -> int:
         if src.stat().st_size > MAX_BYTES:
             raise SystemExit(f"{src} is {src.stat().st_size} bytes: over the 1 MB a shipped file may have")
         shutil.copy2(src, dest / f)
+    portable_sources(rec)
+    (dest / "config.yaml").write_text(yaml.safe_dump(rec, sort_keys=False))
     from flowenvs.agents import parse_kwargs
 
     check = check_record(dest, args.check_time, args.check_seed, parse_kwargs(args.check_kw))

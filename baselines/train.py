@@ -98,8 +98,9 @@ def load_config(env_id: str, algo: str, path: str | Path | None = None) -> dict:
     if cfg["common_starts"] and algo != "ars":
         raise ValueError(f"{path}: common_starts is for ARS (its candidates of one update), not {algo!r}")
     if cfg["init_from"] is not None:  # relative to the config file, like a path written beside it
-        src = Path(str(cfg["init_from"])).expanduser()
-        cfg["init_from"] = str(src if src.is_absolute() else (path.parent / src).resolve())
+        src = Path(str(cfg["init_from"])).expanduser()  # (or a shipped model's name, where no such folder is)
+        if src.is_absolute() or (path.parent / src.parent).is_dir():
+            cfg["init_from"] = str(src if src.is_absolute() else (path.parent / src).resolve())
     cfg["hyperparams"] = sec
     cfg["config_file"] = str(path)
     return cfg
@@ -320,8 +321,9 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     learner trained at Ra 1e4 continued at 1.5e4).
 
     ``source``: a results folder (``model.zip``, ``config.yaml``, and ``vecnormalize.pkl``
-    where the run normalised).  Its algorithm, observation and action spaces and policy
-    parameters must match ``model``'s (a ``ValueError`` says what differs), except that an ARS
+    where the run normalised), or a shipped model by its name ``ENV_ID/NAME``
+    (``flowenvs.benchmark_episodes.source_folder``; the record then names it so, not by this
+    machine's path).  Its algorithm, observation and action spaces and policy parameters must match ``model``'s (a ``ValueError`` says what differs), except that an ARS
     run may start from a PPO source whose actor is linear (``net_arch: {pi: []}``): its mean
     action, weights and bias, is ARS's ``LinearPolicy`` with ``with_bias: true`` (both clip to
     the bound), so the search over the law's parameters starts from the law PPO learned; its parameters
@@ -346,9 +348,12 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     import yaml
     from stable_baselines3.common.vec_env import VecNormalize
 
-    src = Path(source)
+    from flowenvs.benchmark_episodes import shipped_name, source_folder
+
+    src = source_folder(source)
     if not (src / "model.zip").is_file() or not (src / "config.yaml").is_file():
-        raise FileNotFoundError(f"init_from: {src} must be a results folder with model.zip and config.yaml")
+        raise FileNotFoundError(f"init_from: {src} must be a results folder with model.zip and config.yaml, "
+                                "or a shipped model ENV_ID/NAME")
     rec = yaml.safe_load((src / "config.yaml").read_text()) or {}
     linear_ppo_to_ars = rec.get("algo") == "ppo" and algo == "ars"
     if rec.get("algo") != algo and not linear_ppo_to_ars:
@@ -426,7 +431,7 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
             raise ValueError(f"init_from: {src}'s observation statistics have the shape "
                              f"{stats.obs_rms.mean.shape}, this run's {venv.obs_rms.mean.shape}")
         venv.obs_rms, venv.ret_rms = copy.deepcopy(stats.obs_rms), copy.deepcopy(stats.ret_rms)
-    out = {"path": str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
+    out = {"path": shipped_name(src) or str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
            "env_steps": rec.get("env_steps"), "wall_s": rec.get("wall_s"), "seed": rec.get("seed"),
            "evaluation": rec.get("evaluation"), "std": std, "init_from": rec.get("init_from")}
     if widen is not None or fold is not None:
@@ -733,7 +738,7 @@ def main(argv=None) -> int:
                    help="the algorithm's hyperparameter in place of the config's, VALUE in YAML (repeatable; "
                         "e.g. --hp delta_std=0.01 --hp 'learning_rate={linear: [0.02, 0.002]}')")
     p.add_argument("--init", default=None, metavar="DIR",
-                   help="start from the policy of this results folder ('{seed}' is replaced by --seed; "
+                   help="start from the policy of this results folder or shipped model ENV_ID/NAME ('{seed}' is replaced by --seed; "
                         "default: the config's init_from, if any); a linear shared law may come from a "
                         "narrower sensor window (multiagent: window)")
     p.add_argument("--init-std", type=float, default=None,

@@ -322,6 +322,43 @@ def test_warm_start_continues_the_source_law(tiny_model, tmp_path):
     assert yaml.safe_load((out / "config.yaml").read_text())["init_from"]["path"] == str(tmp_path / "src-seed1")
 
 
+def test_shipping_names_the_shipped_sources_of_a_chain_not_this_machines_paths(tmp_path):
+    import yaml
+
+    from flowenvs.benchmark_episodes import SHIPPED_MODELS, shipped_name, source_folder
+
+    ship = load_script("baselines/ship.py")
+    models = tmp_path / "models"
+    for name, data in (("A", b"law a"), ("B", b"law b")):
+        (models / "Env-v0" / name).mkdir(parents=True)
+        (models / "Env-v0" / name / "model.zip").write_bytes(data)
+    run, other = tmp_path / "runs" / "a-seed0", tmp_path / "runs" / "c-seed0"
+    for folder, data in ((run, b"law a"), (other, b"law c")):  # run: the folder A was shipped from
+        folder.mkdir(parents=True)
+        (folder / "model.zip").write_bytes(data)
+    rec = {"init_from": {"path": str(run), "init_from": {"path": str(models / "Env-v0" / "B"),
+                                                         "init_from": {"path": str(other), "init_from": None}}}}
+    assert ship.portable_sources(rec, models) == 2
+    assert rec["init_from"]["path"] == "Env-v0/A" and rec["init_from"]["init_from"]["path"] == "Env-v0/B"
+    assert rec["init_from"]["init_from"]["init_from"]["path"] == str(other)  # not shipped: as trained
+    assert ship.portable_sources(rec, models) == 0  # named so already
+    assert shipped_name(run, models) is None and shipped_name(models / "Env-v0", models) is None
+
+    # the shipped records name their shipped sources so, and each name is a shipped model
+    named = 0
+    for cfg in SHIPPED_MODELS.glob("*/*/config.yaml"):
+        node = yaml.safe_load(cfg.read_text()).get("init_from")
+        while isinstance(node, dict):
+            path = str(node["path"])
+            assert not path.startswith(str(SHIPPED_MODELS.parents[2])), f"{cfg}: {path}"
+            if not Path(path).is_absolute():
+                assert (source_folder(path) / "model.zip").is_file() and shipped_name(source_folder(path)) == path
+                named += 1
+            node = node.get("init_from")
+    assert named > 0
+    assert source_folder(tmp_path) == tmp_path and source_folder("Env-v0/A") == Path("Env-v0/A")
+
+
 @pytest.mark.parametrize("algo", ["sac", "td3", "ars"])
 def test_off_policy_configs_build_and_train(algo, tmp_path):
     pytest.importorskip("stable_baselines3")

@@ -13,13 +13,33 @@ import numpy as np
 from .agents import CHANNEL_ONLY  # the other agents apply to every env whose factory accepts it;
 # an agent whose factory raises for an env is skipped, with a note when it was asked for by name
 
-__all__ = ["SHIPPED_MODELS", "EVAL_KW", "QUICK", "QUICK_SEEDS", "NU_THRESHOLD", "EPISODE_KEYS", "is_channel", "find_models",
+__all__ = ["SHIPPED_MODELS", "shipped_name", "source_folder", "EVAL_KW", "QUICK", "QUICK_SEEDS", "NU_THRESHOLD", "EPISODE_KEYS", "is_channel", "find_models",
            "ra_matches", "sensors_match", "trained_sensor_heights", "agents_for", "agent_budget", "rollout", "episode_metrics", "jsonable"]
 
 SHIPPED_MODELS = Path(__file__).resolve().parent / "models"
 """The trained models that ship with the package (``<ENV_ID>/<run>/model.zip`` and the
 files ``baselines/train.py`` writes beside it); the benchmark loads them unless
 ``--no-shipped``."""
+
+
+def shipped_name(folder: str | Path, models: Path = SHIPPED_MODELS) -> str | None:
+    """``ENV_ID/NAME`` where ``folder`` is a model shipped with the package (one under
+    ``models``), else None."""
+    try:
+        rel = Path(folder).resolve().relative_to(Path(models).resolve())
+    except ValueError:
+        return None
+    return rel.as_posix() if len(rel.parts) == 2 else None
+
+
+def source_folder(source: str | Path) -> Path:
+    """The results folder of an ``init_from``: ``source`` itself where it is a folder, else the
+    shipped model of that name (``ENV_ID/NAME``, as the shipped records name their sources)."""
+    src = Path(source).expanduser()
+    if not src.is_dir() and not src.is_absolute() and (SHIPPED_MODELS / src / "model.zip").is_file():
+        return SHIPPED_MODELS / src
+    return src
+
 
 QUICK: dict = {
     "RBCSuppress-v0": dict(nx=32, nz=25, episode_time=0.3),

@@ -85,7 +85,7 @@ multiagent:
   local_weight: 0.0
 common_starts: true
 init_from:
-  path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra25k-seed2
+  path: RBCSuppress-v0/ars9-ra25k-seed2
   env_kwargs:
     Ra: 25000.0
     nx: 64
@@ -140,7 +140,7 @@ init_from:
     zero_control_mean_return: -3259.567606420256
   std: null
   init_from:
-    path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra22k-seed2
+    path: RBCSuppress-v0/ars9-ra22k-seed2
     env_kwargs:
       Ra: 22500.0
       nx: 64
@@ -195,7 +195,7 @@ init_from:
       zero_control_mean_return: -2842.071387385018
     std: null
     init_from:
-      path: /work/runs/s40/ppo9-ra20kH-seed2
+      path: RBCSuppress-v0/ppo9-ra20k-seed2
       env_kwargs:
         Ra: 20000.0
         initial_state: modes
@@ -250,7 +250,7 @@ init_from:
         zero_control_mean_return: -2171.089619817212
       std: null
       init_from:
-        path: /work/runs/s39/ppo9-ra15kC-seed2
+        path: RBCSuppress-v0/ppo9-ra15k-seed2
         env_kwargs:
           Ra: 15000.0
           initial_state: modes
@@ -291,7 +291,7 @@ init_from:
           zero_control_mean_return: -532.6942963116053
         std: 0.06
         init_from:
-          path: /work/runs/s39/ppo9-seed2
+          path: RBCSuppress-v0/ppo9-local-seed2
           env_kwargs:
             sensor_heights:
             - 0.1

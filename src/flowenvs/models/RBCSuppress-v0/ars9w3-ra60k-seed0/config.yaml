@@ -88,7 +88,7 @@ multiagent:
   local_weight: 0.0
 common_starts: true
 init_from:
-  path: /work/runs/s43/ars9w3-ra55k-seed2
+  path: RBCSuppress-v0/ars9w3-ra55k-seed2
   env_kwargs:
     Ra: 55000.0
     nx: 64
@@ -143,7 +143,7 @@ init_from:
     zero_control_mean_return: -6802.971658033319
   std: null
   init_from:
-    path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra525k-seed0
+    path: RBCSuppress-v0/ars9-ra525k-seed0
     env_kwargs:
       Ra: 52500.0
       nx: 64
@@ -198,7 +198,7 @@ init_from:
       zero_control_mean_return: -6798.691077801399
     std: null
     init_from:
-      path: /work/runs/s42/ars9-ra475kC-seed2
+      path: RBCSuppress-v0/ars9-ra475k-seed2
       env_kwargs:
         Ra: 47500.0
         nx: 64
@@ -363,7 +363,7 @@ init_from:
             zero_control_mean_return: -3334.2022917801514
           std: null
           init_from:
-            path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra45k-seed2
+            path: RBCSuppress-v0/ars9-ra45k-seed2
             env_kwargs:
               Ra: 45000.0
               nx: 64
@@ -583,7 +583,7 @@ init_from:
                     zero_control_mean_return: -3338.2160910740495
                   std: null
                   init_from:
-                    path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra40k-seed1
+                    path: RBCSuppress-v0/ars9-ra40k-seed1
                     env_kwargs:
                       Ra: 40000.0
                       nx: 64
@@ -638,7 +638,7 @@ init_from:
                       zero_control_mean_return: -3325.1264253342524
                     std: null
                     init_from:
-                      path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra30k-seed0
+                      path: RBCSuppress-v0/ars9-ra30k-seed0
                       env_kwargs:
                         Ra: 30000.0
                         nx: 64
@@ -693,7 +693,7 @@ init_from:
                         zero_control_mean_return: -3285.6451082611457
                       std: null
                       init_from:
-                        path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra25k-seed2
+                        path: RBCSuppress-v0/ars9-ra25k-seed2
                         env_kwargs:
                           Ra: 25000.0
                           nx: 64
@@ -748,7 +748,7 @@ init_from:
                           zero_control_mean_return: -3259.567606420256
                         std: null
                         init_from:
-                          path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra22k-seed2
+                          path: RBCSuppress-v0/ars9-ra22k-seed2
                           env_kwargs:
                             Ra: 22500.0
                             nx: 64
@@ -803,7 +803,7 @@ init_from:
                             zero_control_mean_return: -2842.071387385018
                           std: null
                           init_from:
-                            path: /work/runs/s40/ppo9-ra20kH-seed2
+                            path: RBCSuppress-v0/ppo9-ra20k-seed2
                             env_kwargs:
                               Ra: 20000.0
                               initial_state: modes
@@ -858,7 +858,7 @@ init_from:
                               zero_control_mean_return: -2171.089619817212
                             std: null
                             init_from:
-                              path: /work/runs/s39/ppo9-ra15kC-seed2
+                              path: RBCSuppress-v0/ppo9-ra15k-seed2
                               env_kwargs:
                                 Ra: 15000.0
                                 initial_state: modes
@@ -899,7 +899,7 @@ init_from:
                                 zero_control_mean_return: -532.6942963116053
                               std: 0.06
                               init_from:
-                                path: /work/runs/s39/ppo9-seed2
+                                path: RBCSuppress-v0/ppo9-local-seed2
                                 env_kwargs:
                                   sensor_heights:
                                   - 0.1

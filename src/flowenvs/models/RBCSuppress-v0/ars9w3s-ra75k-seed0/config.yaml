@@ -89,7 +89,7 @@ multiagent:
   symmetric: true
 common_starts: true
 init_from:
-  path: /work/runs/s44/ars9w3s-ra725k-seed0
+  path: RBCSuppress-v0/ars9w3s-ra725k-seed0
   env_kwargs:
     Ra: 72500
     nx: 64
@@ -144,7 +144,7 @@ init_from:
     zero_control_mean_return: -6823.621779277921
   std: null
   init_from:
-    path: /work/runs/s44/ars9w3s-ra70k-seed0
+    path: RBCSuppress-v0/ars9w3s-ra70k-seed0
     env_kwargs:
       Ra: 70000.0
       nx: 64
@@ -199,7 +199,7 @@ init_from:
       zero_control_mean_return: -6823.29839017801
     std: null
     init_from:
-      path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9w3-ra65k-seed2
+      path: RBCSuppress-v0/ars9w3-ra65k-seed2
       env_kwargs:
         Ra: 65000
         nx: 64
@@ -254,7 +254,7 @@ init_from:
         zero_control_mean_return: -6816.470439929515
       std: null
       init_from:
-        path: /work/runs/s43/ars9w3-ra60k-seed0
+        path: RBCSuppress-v0/ars9w3-ra60k-seed0
         env_kwargs:
           Ra: 60000
           nx: 64
@@ -309,7 +309,7 @@ init_from:
           zero_control_mean_return: -6810.8576674982905
         std: null
         init_from:
-          path: /work/runs/s43/ars9w3-ra55k-seed2
+          path: RBCSuppress-v0/ars9w3-ra55k-seed2
           env_kwargs:
             Ra: 55000.0
             nx: 64
@@ -364,7 +364,7 @@ init_from:
             zero_control_mean_return: -6802.971658033319
           std: null
           init_from:
-            path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra525k-seed0
+            path: RBCSuppress-v0/ars9-ra525k-seed0
             env_kwargs:
               Ra: 52500.0
               nx: 64
@@ -419,7 +419,7 @@ init_from:
               zero_control_mean_return: -6798.691077801399
             std: null
             init_from:
-              path: /work/runs/s42/ars9-ra475kC-seed2
+              path: RBCSuppress-v0/ars9-ra475k-seed2
               env_kwargs:
                 Ra: 47500.0
                 nx: 64
@@ -584,7 +584,7 @@ init_from:
                     zero_control_mean_return: -3334.2022917801514
                   std: null
                   init_from:
-                    path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra45k-seed2
+                    path: RBCSuppress-v0/ars9-ra45k-seed2
                     env_kwargs:
                       Ra: 45000.0
                       nx: 64
@@ -804,7 +804,7 @@ init_from:
                             zero_control_mean_return: -3338.2160910740495
                           std: null
                           init_from:
-                            path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra40k-seed1
+                            path: RBCSuppress-v0/ars9-ra40k-seed1
                             env_kwargs:
                               Ra: 40000.0
                               nx: 64
@@ -859,7 +859,7 @@ init_from:
                               zero_control_mean_return: -3325.1264253342524
                             std: null
                             init_from:
-                              path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra30k-seed0
+                              path: RBCSuppress-v0/ars9-ra30k-seed0
                               env_kwargs:
                                 Ra: 30000.0
                                 nx: 64
@@ -914,7 +914,7 @@ init_from:
                                 zero_control_mean_return: -3285.6451082611457
                               std: null
                               init_from:
-                                path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra25k-seed2
+                                path: RBCSuppress-v0/ars9-ra25k-seed2
                                 env_kwargs:
                                   Ra: 25000.0
                                   nx: 64
@@ -969,7 +969,7 @@ init_from:
                                   zero_control_mean_return: -3259.567606420256
                                 std: null
                                 init_from:
-                                  path: /work/main/src/flowenvs/models/RBCSuppress-v0/ars9-ra22k-seed2
+                                  path: RBCSuppress-v0/ars9-ra22k-seed2
                                   env_kwargs:
                                     Ra: 22500.0
                                     nx: 64
@@ -1024,7 +1024,7 @@ init_from:
                                     zero_control_mean_return: -2842.071387385018
                                   std: null
                                   init_from:
-                                    path: /work/runs/s40/ppo9-ra20kH-seed2
+                                    path: RBCSuppress-v0/ppo9-ra20k-seed2
                                     env_kwargs:
                                       Ra: 20000.0
                                       initial_state: modes
@@ -1079,7 +1079,7 @@ init_from:
                                       zero_control_mean_return: -2171.089619817212
                                     std: null
                                     init_from:
-                                      path: /work/runs/s39/ppo9-ra15kC-seed2
+                                      path: RBCSuppress-v0/ppo9-ra15k-seed2
                                       env_kwargs:
                                         Ra: 15000.0
                                         initial_state: modes
@@ -1120,7 +1120,7 @@ init_from:
                                         zero_control_mean_return: -532.6942963116053
                                       std: 0.06
                                       init_from:
-                                        path: /work/runs/s39/ppo9-seed2
+                                        path: RBCSuppress-v0/ppo9-local-seed2
                                         env_kwargs:
                                           sensor_heights:
                                           - 0.1

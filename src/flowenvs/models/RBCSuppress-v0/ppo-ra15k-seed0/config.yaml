@@ -91,7 +91,7 @@ init_from:
     zero_control_mean_return: -500.0517876146871
   std: 0.06
   init_from:
-    path: src/flowenvs/models/RBCSuppress-v0/ppo-local-seed0
+    path: RBCSuppress-v0/ppo-local-seed0
     env_kwargs: {}
     timesteps: 10000000
     env_steps: 312500

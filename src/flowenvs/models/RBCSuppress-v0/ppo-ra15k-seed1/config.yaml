@@ -91,7 +91,7 @@ init_from:
     zero_control_mean_return: -501.35763913353037
   std: 0.06
   init_from:
-    path: src/flowenvs/models/RBCSuppress-v0/ppo-local-seed1
+    path: RBCSuppress-v0/ppo-local-seed1
     env_kwargs: {}
     timesteps: 10000000
     env_steps: 312500

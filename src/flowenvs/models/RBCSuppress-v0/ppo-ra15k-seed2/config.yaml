@@ -91,7 +91,7 @@ init_from:
     zero_control_mean_return: -499.96650435034826
   std: 0.06
   init_from:
-    path: src/flowenvs/models/RBCSuppress-v0/ppo-local-seed2
+    path: RBCSuppress-v0/ppo-local-seed2
     env_kwargs: {}
     timesteps: 10000000
     env_steps: 312500

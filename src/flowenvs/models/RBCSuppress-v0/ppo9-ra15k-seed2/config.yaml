@@ -87,7 +87,7 @@ multiagent:
   local_weight: 0.0
 common_starts: false
 init_from:
-  path: /work/runs/s39/ppo9-seed2
+  path: RBCSuppress-v0/ppo9-local-seed2
   env_kwargs:
     sensor_heights:
     - 0.1
