@@ -446,7 +446,9 @@ def fmt(r):
     red = r["reduction_pct"] if np.isfinite(r["reduction_pct"]) else r.get("vs_zero_pct", float("nan"))
     if r.get("growing"):
         return s + f" (growing, {r['growth_late']:.1f} / diffusion time)"
-    return s + (" (diverged)" if r["diverged"] else f" ({red:.0f}%)")
+    if r["diverged"]:
+        return s + " (diverged)"
+    return s + (f" ({red:.0f}%)" if np.isfinite(red) else " (not held)")  # no zero-control run to compare with
 
 
 def tables(results, lin, a):

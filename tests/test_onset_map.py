@@ -204,3 +204,15 @@ def test_models_that_cannot_run_on_the_maps_env_stop_it_before_any_episode(capsy
     names = [n for n, _ in onset.controllers(env, onset.parse(["--ra", "1e4", "--learners"]))]
     assert "learner ppo-local-seed0" in names and "learner ppo9-local-seed2" not in names
     assert "learner ppo9-local-seed2 left out" in capsys.readouterr().err
+
+
+def test_a_cell_not_held_gives_the_reduction_only_where_there_is_one_to_give():
+    """The per-start cell: bold where held; where not, the reduction against the start, else against
+    zero control of the same Ra, else (a map of one row, ``--only``) just that it was not held."""
+    onset = load_script("scripts/rbc_onset_map.py")
+    r = dict(final=2e-3, mean=1e-2, held=False, diverged=False, reduction_pct=float("nan"))
+    assert onset.fmt(r) == "2.0e-03 / 1.0e-02 (not held)"
+    assert onset.fmt({**r, "vs_zero_pct": 40.0}) == "2.0e-03 / 1.0e-02 (40%)"
+    assert onset.fmt({**r, "reduction_pct": 75.0, "vs_zero_pct": 40.0}) == "2.0e-03 / 1.0e-02 (75%)"
+    assert onset.fmt({**r, "diverged": True}) == "2.0e-03 / 1.0e-02 (diverged)"
+    assert onset.fmt({**r, "held": True, "final": 1e-9}) == "**1.0e-09 / 1.0e-02**"
