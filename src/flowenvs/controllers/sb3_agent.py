@@ -166,7 +166,8 @@ class SB3Agent:
             (obs.shape[0],) + tuple(space.shape))
 
     def _normalize64(self, obs):
-        """``VecNormalize.normalize_obs`` in float64."""
+        """``VecNormalize.normalize_obs`` in float64 (SB3's rounds its result to float32; its
+        float64 helper ``_normalize_obs`` is private, so the one line is restated here)."""
         vn = self.obs_normalizer
         obs = np.asarray(obs, dtype=np.float64)
         if vn is None or not getattr(vn, "norm_obs", True):
