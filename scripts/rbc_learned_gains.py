@@ -14,7 +14,10 @@ of the law on the DNS's discrete linear model
 (:meth:`~flowenvs.controllers.ProportionalController.law_growth`: the model's own training grid, step,
 control interval and sensor planes, at that Ra) and the wavenumber where it is reached.  Below
 zero the law holds conduction against small perturbations at that Ra; how it does from the rolls
-is the onset map's question (``scripts/rbc_onset_map.py --model PATH``).  With ``--design`` the
+is the onset map's question (``scripts/rbc_onset_map.py --model PATH``).  Where the largest
+rate is that of a mode the actuator and sensor lines do not resolve (open loop: no law on these
+lines reaches it; in 2D with 32 points the Nyquist mode k = 16, growing above Ra 74610), the cell
+says so (``*``) and gives the largest rate of the modes the law reaches beside it.  With ``--design`` the
 law designed for the smallest such rate on the same models
 (:meth:`~flowenvs.controllers.ProportionalController.local_design`) is printed beside them.
 
@@ -77,16 +80,28 @@ def training_env(folder: Path):
     return env_id, float(ec.get("Ra", 1e4)), gym.make(env_id, Ra=float(ec.get("Ra", 1e4)), initial_state="modes", **kw)
 
 
-def growth(env, K, Ra: float) -> tuple[float, float]:
-    """The law's largest closed-loop growth rate (1 / diffusion time) at ``Ra`` on the env's
-    discrete linear model, and the |k| where it is reached."""
+def growth(env, K, Ra: float) -> tuple:
+    """``(sigma, k, sigma_law, k_law)``: the largest closed-loop growth rate (1 / diffusion time)
+    at ``Ra`` on the env's discrete linear model and the |k| where it is reached, over every mode
+    of the plant (those the lines do not resolve at their open-loop rates), and the same over the
+    modes the law reaches."""
     ks, s = ProportionalController.law_growth(env, K, Ra=Ra)
-    return float(s.max()), float(ks[int(np.argmax(s))])
+    ku = ProportionalController.unresolved_growth(env, Ra=Ra)[0]
+    own = ~np.isin(ks, ku)
+    i, j = int(np.argmax(s)), int(np.argmax(np.where(own, s, -np.inf)))
+    return float(s[i]), float(ks[i]), float(s[j]), float(ks[j])
 
 
 def law_row(name: str, env_id: str, trained_ra, K, rates: dict) -> dict:
     return dict(name=name, env=env_id, trained_ra=trained_ra, gains=np.round(np.asarray(K, dtype=float), 4).tolist(),
-                growth={f"{ra:g}": [round(s, 3), k] for ra, (s, k) in rates.items()})
+                growth={f"{ra:g}": [round(g[0], 3), g[1], round(g[2], 3), g[3]] for ra, g in rates.items()})
+
+
+def cell(g) -> str:
+    """``+1.2 (16*; the law's -1.7 (3))`` where the largest rate is a mode the lines do not resolve."""
+    if g[1] == g[3]:
+        return f"{g[0]:+.1f} ({g[1]:.3g})"
+    return f"{g[0]:+.1f} ({g[1]:.3g}*; law {g[2]:+.1f} ({g[3]:.3g}))"
 
 
 def table(rows: list[dict], ras: list[float]) -> str:
@@ -98,7 +113,7 @@ def table(rows: list[dict], ras: list[float]) -> str:
         if r["gains"] is None:
             lines.append(f"| {r['name']} | {r['env']} | {tr} | {r['note']} |" + " - |" * len(ras))
             continue
-        cells = [f"{r['growth'][f'{ra:g}'][0]:+.1f} ({r['growth'][f'{ra:g}'][1]:.3g})" for ra in ras]
+        cells = [cell(r["growth"][f"{ra:g}"]) for ra in ras]
         lines.append(f"| {r['name']} | {r['env']} | {tr} | {gains_text(r['gains'])} | "
                      + " | ".join(cells) + " |")
     return "\n".join(lines)
@@ -144,7 +159,9 @@ def main(argv=None):
     rows += [r for laws in designed.values() for r in laws]
     md = ("Learned local laws: gains in physical units (wall temperature per unit of theta at each plane) and\n"
           "the largest closed-loop growth rate on the DNS's discrete linear model at each Ra (1 / diffusion time;\n"
-          "below zero: holds conduction against small perturbations), on each model's training grid and step.\n\n"
+          "below zero: holds conduction against small perturbations), on each model's training grid and step;\n"
+          "*: a mode the actuator and sensor lines do not resolve, at its open-loop rate (no law reaches it),\n"
+          "with the largest rate of the modes the law reaches beside it.\n\n"
           + table(rows, a.ra) + "\n")
     print(md)
     if a.out is not None:

@@ -220,7 +220,7 @@ def test_every_id_has_a_training_config(env_id):
 
 @pytest.mark.parametrize("name,algo", [("RBCSuppress-v0-ra15k", "ppo"), ("RBCSuppress-v0-ars9", "ars"),
                                        ("RBCSuppress-v0-ars9-long", "ars"), ("RBCSuppress-v0-ars9w3", "ars"),
-                                       ("RBCSuppress-v0-ars9w3s", "ars")])
+                                       ("RBCSuppress-v0-ars9w3s", "ars"), ("RBCSuppress-v0-ars9w5s", "ars")])
 def test_curriculum_configs_start_from_shipped_models_of_their_env(name, algo):
     """A curriculum stage's config, as its header's command reads it on a checkout: its
     ``init_from`` is a shipped model trained with the sensor planes of the stage's env, whose

@@ -135,6 +135,43 @@ def test_designed_law_at_3e4_grows_at_twice_its_linear_rate():
         assert abs(r["growth_late"] / (2 * law.sigma_plant) - 1.0) < 0.12, (r["growth_late"], 2 * law.sigma_plant)
 
 
+def test_no_law_reaches_the_line_nyquist_mode_which_grows_above_74610():
+    """32 actuator and sensor points on the 2 pi box (the learners' plant, 64 x 33) resolve
+    |k| <= 15; the plant's k = 16 (the line's Nyquist) is neither actuated (the band-limited
+    actuation puts nothing there) nor seen, so it evolves open loop whatever the law:
+    ``unresolved_growth`` gives its rate, neutral between Ra 74600 and 74620 (-0.030 and +0.033),
+    +9.0 at 7.75e4.  In the DNS from rms 1e-8 under two learned window-5 laws that hold every
+    resolved mode there (-6.8 and -12.7 on the linear model) the k = 16 amplitude grows at that
+    rate (8.994998 against 8.995008 over the last half of a diffusion time), the same under
+    both.  So above 74610 no law on these lines holds conduction; law_growth reports the mode
+    (about 5 s)."""
+    from flowenvs.benchmark import SHIPPED_MODELS
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    heights = tuple(np.round(np.arange(0.1, 0.95, 0.1), 1))
+    env = gym.make("RBCSuppress-v0", Ra=7.75e4, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
+                   init_amplitude=1e-8, sensor_heights=heights, episode_time=1.0)
+    ku, su = ProportionalController.unresolved_growth(env)
+    assert ku[0] == 16.0 and su[0] == pytest.approx(8.995, abs=1e-3) and np.all(su[1:] < -40)
+    assert ProportionalController.unresolved_growth(env, Ra=74600)[1][0] < 0 < ProportionalController.unresolved_growth(
+        env, Ra=74620)[1][0]
+    u, t = env.unwrapped, 2e-3 * np.arange(1, 501)
+    rates = []
+    for name in ("ars9w5s-ra775k-seed0", "ars9w5s-ra775k-seed2"):
+        agent = SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / name, env=env)
+        ks, sigma = ProportionalController.law_growth(env, agent.local_gains(env))
+        assert ks[np.argmax(sigma)] == 16.0 and sigma.max() == su[0] and sigma[ks < 16].max() < -6.0
+        obs, _ = env.reset(seed=0)
+        agent.reset()
+        amp = []
+        for _ in range(500):
+            obs, _, term, trunc, _ = env.step(agent.predict(obs)[0])
+            assert not term
+            amp.append(np.abs(u.plant.theta[0, 16]).max())
+        rates.append(np.log(amp[-1] / amp[249]) / (t[-1] - t[249]))
+    assert rates == pytest.approx([su[0]] * 2, rel=1e-5)
+
+
 def test_local_design_refuses_two_actuated_walls():
     env = gym.make("RBCSuppress-v0", actuation="both")
     with pytest.raises(ValueError, match="lower wall only"):

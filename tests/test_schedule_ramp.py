@@ -197,24 +197,28 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
     from that law at 2.25e4, from that at 2.5e4, at 3e4 and, with smaller search steps, at 4e4
     and 4.5e4, with longer episodes and a falling step at 4.75e4 and 5.25e4, and with a sensor
     window of 3 points at 5.5e4, from that at 6e4, 6.5e4 and, with half the steps, 6.75e4, and
-    with a mirror-symmetric window from the 6.5e4 law folded at 7e4 and from that at 7.25e4 and 7.5e4;
-    docs/learners.md), switched by Ra along
+    with a mirror-symmetric window from the 6.5e4 law folded at 7e4 and from that at 7.25e4 and 7.5e4,
+    and at 7.5e4 once more with half the steps; docs/learners.md), switched by Ra along
     the report's route with the plane means of their readings removed, holds conduction from the
     rolls to 7.5e4 (the 4e4 law at 3.5e4 as well, the 4.75e4 law at 5e4, the window-3 laws at
     5.75e4 and 6.25e4); on the raw readings it is lost at the first Ra step.  Measured 2026-12-25, the linear policies acting in float64
     (SB3Agent.affine_law): KE / KE_0 2.2e-12, 1.7e-15, 8.1e-15, 1.9e-15, 1.0e-16, 5.4e-16, 8.9e-16,
     6.1e-14, 2.8e-12, 3.8e-15, 7.2e-15, 4.2e-14, 1.4e-15, 1.5e-14, 2.7e-15, 1.8e-13, 5.3e-15,
-    1.4e-14, 1.4e-14, 6.4e-14, 1.6e-16 at the stages' ends (Nu - 1 1.6e-15 at the end, KE rate -6.4; through torch's float32 the route to 4.5e4 ended on a floor,
+    1.4e-14, 1.4e-14, 6.4e-14, 1.1e-16 at the stages' ends (Nu - 1 1.8e-15 at the end, KE rate -20.8; through torch's float32 the route to 4.5e4 ended on a floor,
     3.8e-14, rate -2.2), raw 1.8e-10 then 0.18.  Each learner's own law is linearly stable at its Ra
     (PPO at 2e4 -4.2, ARS at 2.25e4 -16.1, at 2.5e4 -19.1, at 3e4 -26.8, at 4e4 -10.6, at 4.5e4
     -0.9, at 4.75e4 -8.9 and at 5e4 -3.8, at 5.25e4 -4.3, the window-3 laws at 5.5e4 -10.9 and at
     5.75e4 -4.1, at 6e4 and 6.25e4 -9.8, at 6.5e4 and 6.75e4 -3.4, the half-step one at 6.75e4 -3.8
-    and at 7e4 -2.6, the symmetric ones at 7e4 -8.5, at 7.25e4 -2.9 and at 7.5e4 -0.6, its slowest mode k = 1, per
-    diffusion time) where the one it continued grows (the 1.5e4 learner +15.0 at 2e4,
+    and at 7e4 -2.6, the symmetric ones at 7e4 -8.5, at 7.25e4 -2.9 and at 7.5e4 -0.6 and -1.7, per
+    diffusion time, on the modes a law reaches) where the one it continued grows (the 1.5e4 learner +15.0 at 2e4,
     the 2.25e4 one +7.5 at 2.5e4, the 2.5e4 one +6.4 at 3e4, the 3e4 one +2.7 at 4e4, the 4e4 one
     +24.1 at 4.5e4, the 4.5e4 one +6.8 at 4.75e4, the 4.75e4 one +11.7 at 5.25e4, the 5.25e4 one
     +9.9 at 5.5e4, the 5.5e4 one +16.0 at 6e4, the 6e4 one +7.1 at 6.5e4, the 6.5e4 one +12.5 at
-    7e4, the 7e4 one +4.0 at 7.25e4, the 7.25e4 one +0.3 at 7.5e4).  About 20 s."""
+    7e4, the 7e4 one +4.0 at 7.25e4, the 7.25e4 one +0.3 at 7.5e4).  7.5e4 is above the Ra where
+    the plant's k = 16, which the 32 points of the lines do not resolve, turns unstable (74610;
+    +1.2 at 7.5e4, whatever the law: test_local_law.py::test_no_law_reaches_the_line_nyquist_mode_which_grows_above_74610):
+    the last stage holds because that mode, seeded only through the nonlinear terms, stays far
+    below the others within it.  About 20 s."""
     from flowenvs.benchmark import SHIPPED_MODELS
     from flowenvs.controllers import ProportionalController
     from flowenvs.controllers.sb3_agent import SB3Agent
@@ -226,7 +230,7 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
              5.25e4: "ars9-ra525k-seed0", 5.5e4: "ars9w3-ra55k-seed2", 5.75e4: "ars9w3-ra55k-seed2",
              6e4: "ars9w3-ra60k-seed0", 6.25e4: "ars9w3-ra60k-seed0", 6.5e4: "ars9w3-ra65k-seed2",
              6.75e4: "ars9w3-ra675k-seed1", 7e4: "ars9w3s-ra70k-seed0", 7.25e4: "ars9w3s-ra725k-seed0",
-             7.5e4: "ars9w3s-ra75k-seed0"}
+             7.5e4: "ars9w3s-ra75kb-seed2"}
     chain = ",".join(f"{ra:g}={root / name}" for ra, name in names.items())
     out = ramp.main(["--ra", ",".join(f"{ra:g}" for ra in names), "--dt", "4e-4", "--cases", "",
                      "--sensor-heights", NINE, "--schedule-models", chain, "--out", str(tmp_path)])
@@ -234,7 +238,7 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
     (flat,) = [c for n, c in out["cases"].items() if n.endswith("plane means removed")]
     assert flat["held_to"] == 7.5e4 and flat["stages"][-1]["held_map"]
     assert flat["stages"][-1]["ke"] < 1e-15 and abs(flat["stages"][-1]["dnu"]) < 1e-14
-    assert flat["stages"][-1]["ke_rate"] < -5.5
+    assert flat["stages"][-1]["ke_rate"] < -18.0
     assert raw["held_to"] == 1e4 and not raw["stages"][1]["held"]
 
     heights = tuple(float(z) for z in NINE.split(","))
@@ -253,12 +257,15 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
             ("ars9w3-ra675k-seed1", 6.75e4): -3.8, ("ars9w3-ra675k-seed1", 7e4): -2.6,
             ("ars9w3s-ra70k-seed0", 7e4): -8.5, ("ars9w3s-ra70k-seed0", 7.25e4): 4.0,
             ("ars9w3s-ra725k-seed0", 7.25e4): -2.9, ("ars9w3s-ra725k-seed0", 7.5e4): 0.3,
-            ("ars9w3s-ra75k-seed0", 7.5e4): -0.6}
+            ("ars9w3s-ra75k-seed0", 7.5e4): -0.6, ("ars9w3s-ra75kb-seed2", 7.5e4): -1.7}
     rate = {}
     for name, ra in want:
         env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
                        sensor_heights=heights)
-        rate[name, ra] = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))[1].max()
+        ks, sigma = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))
+        ku, su = ProportionalController.unresolved_growth(env)
+        rate[name, ra] = sigma[~np.isin(ks, ku)].max()  # on the modes the law reaches
+        assert su.max() == pytest.approx(1.22, abs=0.01) if ra == 7.5e4 else su.max() < -5.0
     assert rate == pytest.approx(want, abs=0.1)
 
 

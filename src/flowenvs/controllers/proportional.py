@@ -114,9 +114,9 @@ class ProportionalController(Controller):
         on the design models), ``sigma_plant`` (the largest growth rate of the law on the
         models with the plant's own ``nz``; below zero: the law holds conduction against
         small perturbations, as far as the linear model of the resolved modes says),
-        ``k_design`` (the |k| of the models, 1/d) and ``Ra_design``.  Modes the lines do not
-        resolve are not fed back (the design does not see them; see the onset map's linear
-        picture).  The plant's finite walls, if any, are in the models; an actuator lag is
+        ``sigma_unresolved`` (the largest open-loop rate of the modes the lines do not resolve,
+        :meth:`unresolved_growth`, which no law changes: above zero no law on these lines holds
+        conduction), ``k_design`` (the |k| of the models, 1/d) and ``Ra_design``.  The plant's finite walls, if any, are in the models; an actuator lag is
         not.  Cost: a few seconds in 2D, longer in 3D (one model per distinct |k|).
 
         ``window`` (odd, 2D, ``n_obs = n_act``): a law that also reads the sensor points up to
@@ -148,6 +148,7 @@ class ProportionalController(Controller):
         c.design, c.k_design, c.Ra_design = design, ks, Ra
         c.sigma_plant = (design.sigma_max if model_nz is None
                          else float(local_law_growth(models(u.params.nz), per_k, dt_env).max()))
+        c.sigma_unresolved = float(np.max(cls.unresolved_growth(env, Ra=Ra)[1], initial=-np.inf))
         return c
 
     @staticmethod
@@ -168,6 +169,37 @@ class ProportionalController(Controller):
         interval, sensor planes and finite walls) at ``Ra`` (default the env's) with ``nz``
         Chebyshev nodes.  With :func:`~flowenvs.linear.rbc_design.local_law_growth` they give
         the closed-loop growth rates of any static local law, a learned one included."""
+        ks, _, models = ProportionalController._mode_models(env, Ra)
+        if ks.size == 0:
+            raise ValueError("local_design: the actuator and sensor lines resolve no nonzero wavenumber")
+        return ks, models
+
+    @staticmethod
+    def unresolved_growth(env, Ra=None):
+        """``(ks, sigma)``: the open-loop growth rate (1 / diffusion time, of the amplitude) of
+        each nonzero |k| of the plant that the actuator or the sensor line does not resolve (on
+        ``n`` points, the |k| from ``n / 2`` up: the band-limited actuation puts nothing there
+        and the sensors see nothing of it, so no law on these lines changes it), on the DNS's
+        discrete linear model with the plant's ``nz``, at ``Ra`` (default the env's).  Above
+        zero, no controller on these lines holds conduction: in 2D with 32 points on the
+        2 pi box the line's Nyquist mode k = 16 is neutral at Ra = 74610 (docs/onset-map.md).
+        (The mean mode k = 0 is left out: where the action's mean is removed, the default, it
+        decays at the diffusion rate whatever the law; with ``zero_mean_action=False`` the law's
+        mean acts on it, which these rates do not cover.)"""
+        from ..linear.rbc_design import local_law_growth
+
+        u = getattr(env, "unwrapped", env)
+        _, ks, models = ProportionalController._mode_models(env, Ra)
+        if ks.size == 0:
+            return ks, np.empty(0)
+        ms = models(u.params.nz, ks)
+        return ks, local_law_growth(ms, np.zeros(ms[0].C.shape[0]), u.params.dt * u.config.control_interval)
+
+    @staticmethod
+    def _mode_models(env, Ra=None):
+        """``(resolved, unresolved, models)``: the nonzero |k| (1/d) of the plant's modes that the
+        actuator and sensor lines both resolve, those of its modes that either does not, and
+        ``models(nz, ks=resolved)`` building the DNS's discrete linear model of each."""
         from ..linear.rbc_statespace import discrete_model
         from .base import horizontal_grid, resolved_modes
 
@@ -179,17 +211,16 @@ class ProportionalController(Controller):
         line = (cfg.n_act,) * (p.ndim - 1)
         f = horizontal_grid(p)
         mask = resolved_modes(f, line, (cfg.n_obs,) * (p.ndim - 1)).reshape(-1)
-        k2 = f.K2.reshape(-1)[mask]
-        ks = np.unique(np.round(np.sqrt(k2[k2 > 0]), 9))
-        if ks.size == 0:
-            raise ValueError("local_design: the actuator and sensor lines resolve no nonzero wavenumber")
+        k2, held = f.K2.reshape(-1), f.active.reshape(-1) & (f.K2.reshape(-1) > 0)  # (3D: not the Nyquist row)
+        resolved = np.unique(np.round(np.sqrt(k2[mask & held]), 9))
+        unresolved = np.unique(np.round(np.sqrt(k2[~mask & held]), 9))
         walls = dict(wall_lower=getattr(p, "wall_lower", None), wall_upper=getattr(p, "wall_upper", None))
 
-        def models(nz):
+        def models(nz, ks=resolved):
             return [discrete_model(Ra, p.Pr, float(k), int(nz), p.dt, p.scheme, cfg.control_interval,
                                    sensor_heights=tuple(p.sensor_heights), **walls) for k in ks]
 
-        return ks, models
+        return resolved, unresolved, models
 
     @classmethod
     def law_growth(cls, env, gains, Ra=None):
@@ -201,7 +232,9 @@ class ProportionalController(Controller):
         small perturbations, as far as the linear model says.  ``gains`` of shape ``(planes, w)``
         (2D) are a stencil over ``w`` neighbouring sensor points (a learned law of a wider window,
         ``local_gains``' form): its gains at each k are :func:`~flowenvs.linear.rbc_design.stencil_gains`
-        on the spacing of the actuator points."""
+        on the spacing of the actuator points.  The |k| the lines do not resolve follow, sorted in
+        with the others, at their open-loop rates (:meth:`unresolved_growth`): no law reaches
+        them, and where one grows no law holds conduction."""
         from ..linear.rbc_design import local_law_growth, stencil_gains
 
         u = getattr(env, "unwrapped", env)
@@ -211,7 +244,11 @@ class ProportionalController(Controller):
             g = stencil_gains(g, ks, cls._stencil_spacing(u))
         elif g.ndim != 1:
             raise ValueError(f"law_growth: gains (planes,) or a 2D stencil (planes, window), got {g.shape}")
-        return ks, local_law_growth(models(u.params.nz), g, u.params.dt * u.config.control_interval)
+        sigma = local_law_growth(models(u.params.nz), g, u.params.dt * u.config.control_interval)
+        ku, su = cls.unresolved_growth(env, Ra=Ra)
+        k_all, s_all = np.concatenate([ks, ku]), np.concatenate([sigma, su])
+        order = np.argsort(k_all, kind="stable")
+        return k_all[order], s_all[order]
 
     def act(self, obs, episode_start):
         if self.gains is not None and self.gains.ndim == 2:  # a stencil: K[:, h + o] on the point o to the right
