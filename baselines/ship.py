@@ -7,11 +7,11 @@ Command (from the repository root; needs the ``rl`` extra)::
         [--check-time T] [--check-seed S] [--check-kw KEY=VALUE ...]
 
 Copies ``model.zip``, ``vecnormalize.pkl``, ``config.yaml``, ``curve.csv`` and
-``curve.png`` (each must be under 1 MB; in the copied ``config.yaml`` the sources of the run's
-``init_from`` chain that are shipped are named ``ENV_ID/NAME``, not by this machine's paths), then runs one deterministic episode of
-``--check-time`` (default: 0.1 of the env's time unit, a short episode) from seed
-``--check-seed`` with the shipped copy and writes ``check.yaml``: the env kwargs, the seed,
-the return and the final Nu - 1 (convection) or drag (channel).
+``curve.png`` (each must be under 1 MB; in the copied ``config.yaml`` the sources of the
+run's ``init_from`` chain that are shipped are named ``ENV_ID/NAME``, not by this machine's
+paths), then runs one deterministic episode of ``--check-time`` (default: 0.1 of the env's
+time unit, a short episode) from seed ``--check-seed`` with the shipped copy and writes
+``check.yaml``: the env kwargs, the seed, the return and the final Nu - 1 (convection) or drag (channel).
 ``tests/test_shipped_models.py`` replays it: a change to the plant that changes what a
 shipped model does fails the suite.
 """
@@ -48,7 +48,7 @@ def portable_sources(rec: dict, models: Path = MODELS) -> int:
     node = rec.get("init_from")
     while isinstance(node, dict):
         path = node.get("path")
-        named = path is not None and not Path(str(path)).is_absolute() and (models / str(path) / "model.zip").is_file()
+        named = path is not None and not Path(str(path)).is_absolute() and (models / str(path)).is_dir()
         if path is not None and not named:
             name = shipped_name(path, models)
             if name is None and (Path(path) / "model.zip").is_file():

@@ -116,8 +116,9 @@ class ProportionalController(Controller):
         small perturbations, as far as the linear model of the resolved modes says),
         ``sigma_unresolved`` (the largest open-loop rate of the modes the lines do not resolve,
         :meth:`unresolved_growth`, which no law changes: above zero no law on these lines holds
-        conduction), ``k_design`` (the |k| of the models, 1/d) and ``Ra_design``.  The plant's finite walls, if any, are in the models; an actuator lag is
-        not.  Cost: a few seconds in 2D, longer in 3D (one model per distinct |k|).
+        conduction), ``k_design`` (the |k| of the models, 1/d) and ``Ra_design``.  The plant's
+        finite walls, if any, are in the models; an actuator lag is not.  Cost: a few seconds in
+        2D, longer in 3D (one model per distinct |k|).
 
         ``window`` (odd, 2D, ``n_obs = n_act``): a law that also reads the sensor points up to
         ``window // 2`` to either side, symmetric about its own point (the form of a learned law
