@@ -243,9 +243,9 @@ def controllers(env, args):
     if args.learners:
         root = Path(__file__).resolve().parents[1] / "src" / "flowenvs" / "models" / args.env
         for d in sorted(root.glob("*/model.zip")):
-            if not sensors_match(d.parent, env):  # a model of other sensor planes: --sensor-heights runs it
+            if not sensors_match(d.parent, env):  # other sensor planes (--sensor-heights) or points (--n-act)
                 print(f"learner {d.parent.name} left out: trained with sensor planes {trained_sensor_heights(d.parent)} "
-                      "(give them with --sensor-heights)", file=sys.stderr)
+                      "or other actuator and sensor points (give them with --sensor-heights, --n-act)", file=sys.stderr)
                 continue
             out.append((f"learner {d.parent.name}", (lambda d=d: SB3Agent.load(d.parent, env=env))))
     for path in args.model:

@@ -496,7 +496,7 @@ def test_a_diverged_channel_episode_reports_no_drag():
 def test_models_of_other_sensor_planes_are_told_apart(tmp_path):
     """``sensors_match``: a shipped three-plane learner belongs on the default env, not on one of
     nine planes; a record of nine planes not on the default; a record without sensor planes (the
-    channel's) on any env."""
+    channel's) on its env; a law of a wider window only on lines of the points it was trained on."""
     from flowenvs.benchmark_episodes import SHIPPED_MODELS, sensors_match, trained_sensor_heights
 
     three = SHIPPED_MODELS / "RBCSuppress-v0" / "ppo-local-seed0"
@@ -510,8 +510,12 @@ def test_models_of_other_sensor_planes_are_told_apart(tmp_path):
     (rec / "config.yaml").write_text("env_id: RBCSuppress-v0\nenv_kwargs: {sensor_heights: [" + ", ".join(map(str, nine)) + "]}\n")
     assert trained_sensor_heights(rec / "model.zip") == nine
     assert sensors_match(rec, nine_env) and not sensors_match(rec, default_env)
-    channel = next((SHIPPED_MODELS / "ChannelDrag-v0").iterdir())
-    assert trained_sensor_heights(channel) is None and sensors_match(channel, default_env)
+    channel = SHIPPED_MODELS / "ChannelDrag-v0" / "ppo-local-seed0"  # no sensor planes; a window of 5
+    assert trained_sensor_heights(channel) is None and sensors_match(channel, gym.make("ChannelDrag-v0"))
+    # a law of a 5-point window reads its neighbours at the spacing of its 32 points, not of 8
+    w5 = SHIPPED_MODELS / "RBCSuppress-v0" / "ars9w5s-ra775k-seed0"
+    assert sensors_match(w5, gym.make("RBCSuppress-v0", nx=64, nz=17, sensor_heights=nine))
+    assert not sensors_match(w5, nine_env) and sensors_match(SHIPPED_MODELS / "RBCSuppress-v0" / "ppo9-local-seed2", nine_env)
 
 
 def test_a_linear_law_warm_starts_a_wider_window_as_itself(tmp_path):

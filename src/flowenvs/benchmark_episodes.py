@@ -136,8 +136,10 @@ def agents_for(env_id, env, args, notes: list) -> dict:
             continue
         seen.add(key)
         if p in shipped and not sensors_match(p, env):  # trained with other sensor planes
+            tr = _training_env(p)
             notes.append(f"{env_id}: shipped model {p.parent.name} left out (trained with sensor planes "
-                         f"{trained_sensor_heights(p)}; it runs on an env made with them)")
+                         f"{trained_sensor_heights(p)} and {tr.get('n_act')} actuator points; it runs on an env "
+                         "made with them)")
             continue
         try:
             from .controllers.sb3_agent import SB3Agent
@@ -170,28 +172,49 @@ def ra_matches(record: dict, env) -> bool:
     return ra is None or env_ra is None or math.isclose(float(ra), float(env_ra), rel_tol=1e-9)
 
 
-def trained_sensor_heights(path) -> tuple | None:
-    """The sensor planes a trained model's env was made with (``sensor_heights`` of the
-    ``env_config`` its ``config.yaml`` records, else of its ``env_kwargs``), or None where the
-    record has none (an env without sensor planes)."""
+def _training_record(path) -> dict:
+    """A trained model's ``config.yaml`` record (``{}`` without a readable one)."""
     import yaml
 
     folder = Path(path)
     folder = folder.parent if folder.suffix == ".zip" else folder
     try:
-        rec = yaml.safe_load((folder / "config.yaml").read_text()) or {}
+        return yaml.safe_load((folder / "config.yaml").read_text()) or {}
     except (OSError, yaml.YAMLError):
-        return None
-    h = (rec.get("env_config") or {}).get("sensor_heights", (rec.get("env_kwargs") or {}).get("sensor_heights"))
+        return {}
+
+
+def _training_env(path) -> dict:
+    """The ``env_config`` a trained model's record holds (over its ``env_kwargs``)."""
+    rec = _training_record(path)
+    return {**(rec.get("env_kwargs") or {}), **(rec.get("env_config") or {})}
+
+
+def trained_sensor_heights(path) -> tuple | None:
+    """The sensor planes a trained model's env was made with (``sensor_heights`` of the
+    ``env_config`` its ``config.yaml`` records, else of its ``env_kwargs``), or None where the
+    record has none (an env without sensor planes)."""
+    h = _training_env(path).get("sensor_heights")
     return None if h is None else tuple(float(z) for z in h)
 
 
 def sensors_match(path, env) -> bool:
-    """Whether a trained model reads the sensor planes of ``env``: True unless it was trained
-    with ``sensor_heights`` other than the env's (a model of nine planes cannot run on three)."""
+    """Whether a trained model reads the sensors of ``env`` as it was trained to: True unless it
+    was trained with ``sensor_heights`` other than the env's (a model of nine planes cannot run
+    on three) or, for a shared local policy whose window holds neighbouring points
+    (``multiagent: {window: w > 1}``), with another number of actuator or sensor points per line
+    (``n_act``, ``n_obs``: it reads its neighbours at the spacing it was trained on; a window-1
+    law is the same law on any number of points)."""
     h = trained_sensor_heights(path)
-    env_h = getattr(getattr(getattr(env, "unwrapped", env), "config", None), "sensor_heights", None)
-    return h is None or env_h is None or (len(h) == len(env_h) and np.allclose(h, env_h, atol=1e-12))
+    cfg = getattr(getattr(env, "unwrapped", env), "config", None)
+    env_h = getattr(cfg, "sensor_heights", None)
+    if not (h is None or env_h is None or (len(h) == len(env_h) and np.allclose(h, env_h, atol=1e-12))):
+        return False
+    if int((_training_record(path).get("multiagent") or {}).get("window", 1)) == 1:
+        return True
+    trained = _training_env(path)
+    return all(trained.get(k) is None or getattr(cfg, k, None) is None or int(trained[k]) == int(getattr(cfg, k))
+               for k in ("n_act", "n_obs"))
 
 
 def agent_budget(agent) -> dict | None:
