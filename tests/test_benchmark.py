@@ -638,7 +638,7 @@ def test_ars_warm_started_from_a_linear_ppo_learner_acts_as_it_does():
     # zero_policy=False: ARS's parameter vector is then a copy, not the policy's own memory
     model = ARS("LinearPolicy", venv, seed=0, device="cpu", policy_kwargs={"with_bias": True}, zero_policy=False)
     rec = train.warm_start(model, venv, src, "ars")
-    assert rec["path"] == str(src)
+    assert rec["path"] == "RBCSuppress-v0/ppo9-ra20k-seed2"  # a shipped source is named so, not by its path
     old = PPO.load(str(src / "model.zip"), device="cpu")
     # ARS perturbs and updates its own vector of the parameters: it must be the loaded law's
     old_weights = old.policy.state_dict()["action_net.weight"].numpy().ravel()
