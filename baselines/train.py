@@ -323,8 +323,8 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     ``source``: a results folder (``model.zip``, ``config.yaml``, and ``vecnormalize.pkl``
     where the run normalised), or a shipped model by its name ``ENV_ID/NAME``
     (``flowenvs.benchmark_episodes.source_folder``; the record then names it so, not by this
-    machine's path).  Its algorithm, observation and action spaces and policy parameters must match ``model``'s (a ``ValueError`` says what differs), except that an ARS
-    run may start from a PPO source whose actor is linear (``net_arch: {pi: []}``): its mean
+    machine's path).  Its algorithm, observation and action spaces and policy parameters must
+    match ``model``'s (a ``ValueError`` says what differs), except that an ARS run may start from a PPO source whose actor is linear (``net_arch: {pi: []}``): its mean
     action, weights and bias, is ARS's ``LinearPolicy`` with ``with_bias: true`` (both clip to
     the bound), so the search over the law's parameters starts from the law PPO learned; its parameters
     replace ``model``'s, and its observation and return statistics those of ``venv`` (a
@@ -431,7 +431,8 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
             raise ValueError(f"init_from: {src}'s observation statistics have the shape "
                              f"{stats.obs_rms.mean.shape}, this run's {venv.obs_rms.mean.shape}")
         venv.obs_rms, venv.ret_rms = copy.deepcopy(stats.obs_rms), copy.deepcopy(stats.ret_rms)
-    out = {"path": shipped_name(src) or str(src), "env_kwargs": rec.get("env_kwargs"), "timesteps": rec.get("timesteps"),
+    out = {"path": shipped_name(src) or str(src), "env_kwargs": rec.get("env_kwargs"),
+           "timesteps": rec.get("timesteps"),
            "env_steps": rec.get("env_steps"), "wall_s": rec.get("wall_s"), "seed": rec.get("seed"),
            "evaluation": rec.get("evaluation"), "std": std, "init_from": rec.get("init_from")}
     if widen is not None or fold is not None:
@@ -738,8 +739,8 @@ def main(argv=None) -> int:
                    help="the algorithm's hyperparameter in place of the config's, VALUE in YAML (repeatable; "
                         "e.g. --hp delta_std=0.01 --hp 'learning_rate={linear: [0.02, 0.002]}')")
     p.add_argument("--init", default=None, metavar="DIR",
-                   help="start from the policy of this results folder or shipped model ENV_ID/NAME ('{seed}' is replaced by --seed; "
-                        "default: the config's init_from, if any); a linear shared law may come from a "
+                   help="start from the policy of this results folder or shipped model ENV_ID/NAME ('{seed}' "
+                        "is replaced by --seed; default: the config's init_from, if any); a linear shared law may come from a "
                         "narrower sensor window (multiagent: window)")
     p.add_argument("--init-std", type=float, default=None,
                    help="with --init: the action std to restart exploration from (default: the config's init_std, "

@@ -17,8 +17,8 @@ zero the law holds conduction against small perturbations at that Ra; how it doe
 is the onset map's question (``scripts/rbc_onset_map.py --model PATH``).  Where the largest
 rate is that of a mode the actuator and sensor lines do not resolve (open loop: no law on these
 lines reaches it; in 2D with 32 points the Nyquist mode k = 16, growing above Ra 74610), the cell
-says so (``*``) and gives the largest rate of the modes the law reaches beside it.  With ``--design`` the
-law designed for the smallest such rate on the same models
+says so (``*``) and gives the largest rate of the modes the law reaches beside it.  With
+``--design`` the law designed for the smallest such rate on the same models
 (:meth:`~flowenvs.controllers.ProportionalController.local_design`) is printed beside them.
 
 Usage::
