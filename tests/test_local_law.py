@@ -143,8 +143,8 @@ def test_no_law_reaches_the_line_nyquist_mode_which_grows_above_74610():
     +9.0 at 7.75e4.  In the DNS from rms 1e-8 under two learned window-5 laws that hold every
     resolved mode there (-6.8 and -12.7 on the linear model) the k = 16 amplitude grows at that
     rate (8.994998 against 8.995008 over the last half of a diffusion time), the same under
-    both.  So above 74610 no law on these lines holds conduction; law_growth reports the mode
-    (about 5 s)."""
+    both.  So above 74610 no law on these lines holds conduction; law_growth reports the mode.
+    48 points resolve |k| <= 23, and k = 24 decays at -446.4 there (about 5 s)."""
     from flowenvs.benchmark import SHIPPED_MODELS
     from flowenvs.controllers.sb3_agent import SB3Agent
 
@@ -170,6 +170,11 @@ def test_no_law_reaches_the_line_nyquist_mode_which_grows_above_74610():
             amp.append(np.abs(u.plant.theta[0, 16]).max())
         rates.append(np.log(amp[-1] / amp[249]) / (t[-1] - t[249]))
     assert rates == pytest.approx([su[0]] * 2, rel=1e-5)
+    # 48 points resolve |k| <= 23: what they leave out decays fast at this Ra
+    env48 = gym.make("RBCSuppress-v0", Ra=7.75e4, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
+                     sensor_heights=heights, n_act=48, n_obs=48)
+    ku48, su48 = ProportionalController.unresolved_growth(env48)
+    assert ku48[0] == 24.0 and su48.max() == pytest.approx(-446.4, abs=0.1)
 
 
 def test_local_design_refuses_two_actuated_walls():
