@@ -9,8 +9,8 @@ Hyperparameters come from ``baselines/configs/<ENV_ID>.yaml`` (one per registere
 with ``ppo``, ``sac``, ``td3`` (and, where tuned, ``ars``) sections; the layout is described at the top of
 ``RBCLinear-v0.yaml``); the command line overrides the budget, the seed, the number of
 envs, env keyword arguments and hyperparameters (``--hp KEY=VALUE``).  The batched env
-(``vector_entry_point``) runs under :class:`flowenvs.envs.sb3.SB3VecEnv`, with ``VecMonitor`` (raw episode returns) and, when
-the config asks for it, ``VecNormalize``.  ``--init DIR`` (or the config's ``init_from``)
+(``vector_entry_point``) runs under :class:`flowenvs.envs.sb3.SB3VecEnv`, with ``VecMonitor``
+(raw episode returns) and, when the config asks for it, ``VecNormalize``.  ``--init DIR`` (or the config's ``init_from``)
 starts from the policy of an earlier run instead of a fresh one (a curriculum, for example
 in Ra: :func:`warm_start`).
 
@@ -324,8 +324,8 @@ def warm_start(model, venv, source: str | Path, algo: str, std: float | None = N
     where the run normalised), or a shipped model by its name ``ENV_ID/NAME``
     (``flowenvs.benchmark_episodes.source_folder``; the record then names it so, not by this
     machine's path).  Its algorithm, observation and action spaces and policy parameters must
-    match ``model``'s (a ``ValueError`` says what differs), except that an ARS run may start from a PPO source whose actor is linear (``net_arch: {pi: []}``): its mean
-    action, weights and bias, is ARS's ``LinearPolicy`` with ``with_bias: true`` (both clip to
+    match ``model``'s (a ``ValueError`` says what differs), except that an ARS run may start from
+    a PPO source whose actor is linear (``net_arch: {pi: []}``): its mean action, weights and bias, is ARS's ``LinearPolicy`` with ``with_bias: true`` (both clip to
     the bound), so the search over the law's parameters starts from the law PPO learned; its parameters
     replace ``model``'s, and its observation and return statistics those of ``venv`` (a
     ``VecNormalize`` exactly when the source has one), so the first update starts from the
@@ -740,8 +740,8 @@ def main(argv=None) -> int:
                         "e.g. --hp delta_std=0.01 --hp 'learning_rate={linear: [0.02, 0.002]}')")
     p.add_argument("--init", default=None, metavar="DIR",
                    help="start from the policy of this results folder or shipped model ENV_ID/NAME ('{seed}' "
-                        "is replaced by --seed; default: the config's init_from, if any); a linear shared law may come from a "
-                        "narrower sensor window (multiagent: window)")
+                        "is replaced by --seed; default: the config's init_from, if any); a linear shared law "
+                        "may come from a narrower sensor window (multiagent: window)")
     p.add_argument("--init-std", type=float, default=None,
                    help="with --init: the action std to restart exploration from (default: the config's init_std, "
                         "else the source's)")

@@ -258,15 +258,18 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
             ("ars9w3s-ra70k-seed0", 7e4): -8.5, ("ars9w3s-ra70k-seed0", 7.25e4): 4.0,
             ("ars9w3s-ra725k-seed0", 7.25e4): -2.9, ("ars9w3s-ra725k-seed0", 7.5e4): 0.3,
             ("ars9w3s-ra75k-seed0", 7.5e4): -0.6, ("ars9w3s-ra75kb-seed2", 7.5e4): -1.7}
-    rate = {}
+    rate, unreached = {}, {}
     for name, ra in want:
         env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
                        sensor_heights=heights)
         ks, sigma = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))
-        ku, su = ProportionalController.unresolved_growth(env)
+        if ra not in unreached:  # the modes the 32 points do not resolve, whatever the law
+            unreached[ra] = ProportionalController.unresolved_growth(env)
+        ku, su = unreached[ra]
         rate[name, ra] = sigma[~np.isin(ks, ku)].max()  # on the modes the law reaches
-        assert su.max() == pytest.approx(1.22, abs=0.01) if ra == 7.5e4 else su.max() < -5.0
     assert rate == pytest.approx(want, abs=0.1)
+    assert unreached.pop(7.5e4)[1].max() == pytest.approx(1.22, abs=0.01)  # k = 16 grows there
+    assert all(su.max() < -5.0 for _, su in unreached.values())
 
 
 def test_float64_readings_are_the_plants_and_float32_their_rounding():

@@ -136,10 +136,10 @@ def agents_for(env_id, env, args, notes: list) -> dict:
             continue
         seen.add(key)
         if p in shipped and not sensors_match(p, env):  # trained with other sensor planes
-            tr = _training_env(p)
+            rec = _training_record(p)
             notes.append(f"{env_id}: shipped model {p.parent.name} left out (trained with sensor planes "
-                         f"{trained_sensor_heights(p)} and {tr.get('n_act')} actuator points; it runs on an env "
-                         "made with them)")
+                         f"{trained_sensor_heights(p, rec)} and {_training_env(rec).get('n_act')} actuator points; "
+                         "it runs on an env made with them)")
             continue
         try:
             from .controllers.sb3_agent import SB3Agent
@@ -184,17 +184,16 @@ def _training_record(path) -> dict:
         return {}
 
 
-def _training_env(path) -> dict:
+def _training_env(rec: dict) -> dict:
     """The ``env_config`` a trained model's record holds (over its ``env_kwargs``)."""
-    rec = _training_record(path)
     return {**(rec.get("env_kwargs") or {}), **(rec.get("env_config") or {})}
 
 
-def trained_sensor_heights(path) -> tuple | None:
+def trained_sensor_heights(path, rec: dict | None = None) -> tuple | None:
     """The sensor planes a trained model's env was made with (``sensor_heights`` of the
     ``env_config`` its ``config.yaml`` records, else of its ``env_kwargs``), or None where the
-    record has none (an env without sensor planes)."""
-    h = _training_env(path).get("sensor_heights")
+    record has none (an env without sensor planes).  ``rec``: the record, where already read."""
+    h = _training_env(_training_record(path) if rec is None else rec).get("sensor_heights")
     return None if h is None else tuple(float(z) for z in h)
 
 
@@ -205,14 +204,15 @@ def sensors_match(path, env) -> bool:
     (``multiagent: {window: w > 1}``), with another number of actuator or sensor points per line
     (``n_act``, ``n_obs``: it reads its neighbours at the spacing it was trained on; a window-1
     law is the same law on any number of points)."""
-    h = trained_sensor_heights(path)
+    rec = _training_record(path)  # (one read: the records of a curriculum's stages are long)
+    h = trained_sensor_heights(path, rec)
     cfg = getattr(getattr(env, "unwrapped", env), "config", None)
     env_h = getattr(cfg, "sensor_heights", None)
     if not (h is None or env_h is None or (len(h) == len(env_h) and np.allclose(h, env_h, atol=1e-12))):
         return False
-    if int((_training_record(path).get("multiagent") or {}).get("window", 1)) == 1:
+    if int((rec.get("multiagent") or {}).get("window", 1)) == 1:
         return True
-    trained = _training_env(path)
+    trained = _training_env(rec)
     return all(trained.get(k) is None or getattr(cfg, k, None) is None or int(trained[k]) == int(getattr(cfg, k))
                for k in ("n_act", "n_obs"))
 
