@@ -190,6 +190,13 @@ def test_scheduled_local_law_holds_2e4_from_the_rolls(ramp, tmp_path):
 
 NINE = ",".join(f"{0.1 * i:.1f}" for i in range(1, 10))
 
+WINDOW_ONE_ROUTE = {
+    1e4: "ppo9-local-seed2", 1.5e4: "ppo9-ra15k-seed2", 2e4: "ppo9-ra20k-seed2", 2.25e4: "ars9-ra22k-seed2",
+    2.5e4: "ars9-ra25k-seed2", 3e4: "ars9-ra30k-seed0", 3.5e4: "ars9-ra40k-seed1", 4e4: "ars9-ra40k-seed1",
+    4.5e4: "ars9-ra45k-seed2", 4.75e4: "ars9-ra475k-seed2", 5e4: "ars9-ra475k-seed2", 5.25e4: "ars9-ra525k-seed0"}
+"""The shipped nine-plane learners of one reading per point (a window of 1) along the route to
+5.25e4, one per Ra; their laws act on any number of points, so both routes below start so."""
+
 
 def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(ramp, tmp_path):
     """The shipped chain of nine-plane learners (training seed 2 of 3: PPO at 1e4 from the rolls,
@@ -224,10 +231,7 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
     from flowenvs.controllers.sb3_agent import SB3Agent
 
     root = SHIPPED_MODELS / "RBCSuppress-v0"
-    names = {1e4: "ppo9-local-seed2", 1.5e4: "ppo9-ra15k-seed2", 2e4: "ppo9-ra20k-seed2", 2.25e4: "ars9-ra22k-seed2",
-             2.5e4: "ars9-ra25k-seed2", 3e4: "ars9-ra30k-seed0", 3.5e4: "ars9-ra40k-seed1", 4e4: "ars9-ra40k-seed1",
-             4.5e4: "ars9-ra45k-seed2", 4.75e4: "ars9-ra475k-seed2", 5e4: "ars9-ra475k-seed2",
-             5.25e4: "ars9-ra525k-seed0", 5.5e4: "ars9w3-ra55k-seed2", 5.75e4: "ars9w3-ra55k-seed2",
+    names = {**WINDOW_ONE_ROUTE, 5.5e4: "ars9w3-ra55k-seed2", 5.75e4: "ars9w3-ra55k-seed2",
              6e4: "ars9w3-ra60k-seed0", 6.25e4: "ars9w3-ra60k-seed0", 6.5e4: "ars9w3-ra65k-seed2",
              6.75e4: "ars9w3-ra675k-seed1", 7e4: "ars9w3s-ra70k-seed0", 7.25e4: "ars9w3s-ra725k-seed0",
              7.5e4: "ars9w3s-ra75kb-seed2"}
@@ -270,6 +274,54 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
     assert rate == pytest.approx(want, abs=0.1)
     assert unreached.pop(7.5e4)[1].max() == pytest.approx(1.22, abs=0.01)  # k = 16 grows there
     assert all(su.max() < -5.0 for _, su in unreached.values())
+
+
+def test_shipped_48_point_learners_hold_7p5e4_from_the_rolls_along_the_route(ramp, tmp_path):
+    """The same route on 48 actuator and sensor points (the LQG's plant that holds 1e5): the
+    window-1 learners to 5.25e4 (their laws act on any number of points), then the shipped
+    symmetric window-5 laws trained on 48 points (docs/learners.md, "48 actuator and sensor
+    points"; the 6e4 law from 5.5e4 to 6.25e4, the 6.5e4 law to 6.75e4, the 6.875e4 law at
+    7e4, the 7.25e4 and the second 7.5e4 round's laws at theirs), plane means removed, hold
+    conduction from the rolls to 7.5e4.  Here 7.5e4 is held for good, not only within its stage
+    as on 32 points: the plant's modes that 48 points do not resolve (k = 24) decay at -453 per
+    diffusion time.  Measured 2026-12-25 (float64 laws): KE / KE_0 2.8e-15 at the end, Nu - 1
+    -5.8e-15, KE rate -25.8; the laws' rates on the modes they reach (per diffusion time): the
+    5.25e4 law -4.3 at 5.25e4 and +9.9 at 5.5e4, the 6e4 law -9.5 to -3.8 from 5.5e4 to 6.25e4,
+    the 6.5e4 law -4.9 and -0.5 at 6.5e4 and 6.75e4, the 6.875e4 law -5.4 at 7e4, the 7.25e4
+    law -2.9, the 7.5e4 law -3.0.  About 15 s."""
+    from flowenvs.benchmark import SHIPPED_MODELS
+    from flowenvs.controllers import ProportionalController
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    root = SHIPPED_MODELS / "RBCSuppress-v0"
+    names = {**WINDOW_ONE_ROUTE, 5.5e4: "ars48w5s-ra60k-seed1", 5.75e4: "ars48w5s-ra60k-seed1",
+             6e4: "ars48w5s-ra60k-seed1", 6.25e4: "ars48w5s-ra60k-seed1", 6.5e4: "ars48w5s-ra65k-seed1",
+             6.75e4: "ars48w5s-ra65k-seed1", 7e4: "ars48w5s-ra6875k-seed0", 7.25e4: "ars48w5s-ra725k-seed2",
+             7.5e4: "ars48w5s-ra75kb-seed2"}
+    chain = ",".join(f"{ra:g}={root / name}" for ra, name in names.items())
+    out = ramp.main(["--ra", ",".join(f"{ra:g}" for ra in names), "--dt", "4e-4", "--cases", "", "--n-act", "48",
+                     "--sensor-heights", NINE, "--schedule-models", chain, "--out", str(tmp_path)])
+    (flat,) = [c for n, c in out["cases"].items() if n.endswith("plane means removed")]
+    assert flat["held_to"] == 7.5e4 and flat["stages"][-1]["held_map"]
+    assert flat["stages"][-1]["ke"] < 1e-14 and abs(flat["stages"][-1]["dnu"]) < 1e-13
+    assert flat["stages"][-1]["ke_rate"] < -20.0
+
+    heights = tuple(float(z) for z in NINE.split(","))
+    want = {("ars9-ra525k-seed0", 5.25e4): -4.3, ("ars9-ra525k-seed0", 5.5e4): 9.9,
+            ("ars48w5s-ra60k-seed1", 5.5e4): -9.5, ("ars48w5s-ra60k-seed1", 6.25e4): -3.8,
+            ("ars48w5s-ra65k-seed1", 6.5e4): -4.9, ("ars48w5s-ra65k-seed1", 6.75e4): -0.5,
+            ("ars48w5s-ra6875k-seed0", 7e4): -5.4, ("ars48w5s-ra725k-seed2", 7.25e4): -2.9,
+            ("ars48w5s-ra75kb-seed2", 7.5e4): -3.0}
+    rate, unreached = {}, {}
+    for name, ra in want:
+        env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
+                       sensor_heights=heights, n_act=48, n_obs=48)
+        ks, sigma = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))
+        ku, su = ProportionalController.unresolved_growth(env)
+        unreached[ra] = su.max()
+        rate[name, ra] = sigma[~np.isin(ks, ku)].max()
+    assert rate == pytest.approx(want, abs=0.1)
+    assert max(unreached.values()) < -450.0  # k = 24 and above: no law reaches them, none grows
 
 
 def test_float64_readings_are_the_plants_and_float32_their_rounding():
