@@ -276,21 +276,24 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
     assert all(su.max() < -5.0 for _, su in unreached.values())
 
 
-def test_shipped_48_point_learners_hold_7p625e4_from_the_rolls_along_the_route(ramp, tmp_path):
+def test_shipped_48_point_learners_hold_7p75e4_from_the_rolls_along_the_route(ramp, tmp_path):
     """The same route on 48 actuator and sensor points (the LQG's plant that holds 1e5): the
     window-1 learners to 5.25e4 (their laws act on any number of points), then the shipped
     symmetric window-5 laws trained on 48 points (docs/learners.md, "48 actuator and sensor
     points"; the 6e4 law from 5.5e4 to 6.25e4, the 6.5e4 law to 6.75e4, the 6.875e4 law at
-    7e4, the 7.25e4, the second 7.5e4 round's and the quarter-step 7.625e4 round's laws at
-    theirs), plane means removed, hold conduction from the rolls to 7.625e4.  Held for good, not
-    only within the stage as above 74610 on 32 points: the plant's modes that 48 points do not
-    resolve (k = 24 on) decay at -449 per diffusion time or faster.  Measured 2026-12-25 (float64
-    laws): KE / KE_0 2.3e-11 at the end (after 0.8 diffusion times at 7.625e4; 4.6e-9 at the end
-    of the 7.5e4 stage; ending at 7.5e4 instead, 2.8e-15 and a KE rate of -25.8), Nu - 1 -1.4e-11,
-    KE rate -14.6; the laws' rates on the modes they reach (per diffusion time): the 5.25e4 law
-    -4.3 at 5.25e4 and +9.9 at 5.5e4, the 6e4 law -9.5 to -3.8 from 5.5e4 to 6.25e4, the 6.5e4 law
-    -4.9 and -0.5 at 6.5e4 and 6.75e4, the 6.875e4 law -5.4 at 7e4, the 7.25e4 law -2.9, the 7.5e4
-    law -3.0 (-1.4 at 7.625e4), the 7.625e4 law -2.7.  About 15 s."""
+    7e4, the 7.25e4, the second 7.5e4 round's, the quarter-step 7.625e4 round's and the
+    long-episode 7.75e4 round's laws at theirs), plane means removed, hold conduction from the
+    rolls to 7.75e4.  Held for good, not only within the stage as above 74610 on 32 points: the
+    plant's modes that 48 points do not resolve (k = 24 on) decay at -446 per diffusion time or
+    faster, and every mode the last law reaches decays, k = 1 only just (-0.097; the next, k =
+    10, at -1.7).  Measured 2026-12-25 (float64 laws): KE / KE_0 1.6e-11 at the end (after 0.8
+    diffusion times at 7.75e4; 5.8e-8 at the end of the 7.625e4 stage), Nu - 1 9.6e-12, the KE
+    falling at 19.5 per diffusion time over the last quarter (the modes faster than k = 1, whose
+    share of the state the route left small); the laws' rates on the modes they reach (per
+    diffusion time): the 5.25e4 law -4.3 at 5.25e4 and +9.9 at 5.5e4, the 6e4 law -9.5 to -3.8
+    from 5.5e4 to 6.25e4, the 6.5e4 law -4.9 and -0.5 at 6.5e4 and 6.75e4, the 6.875e4 law -5.4
+    at 7e4, the 7.25e4 law -2.9, the 7.5e4 law -3.0 (-1.4 at 7.625e4), the 7.625e4 law -2.7, the
+    7.75e4 law -0.1.  About 15-40 s."""
     from flowenvs.benchmark import SHIPPED_MODELS
     from flowenvs.controllers import ProportionalController
     from flowenvs.controllers.sb3_agent import SB3Agent
@@ -299,14 +302,14 @@ def test_shipped_48_point_learners_hold_7p625e4_from_the_rolls_along_the_route(r
     names = {**WINDOW_ONE_ROUTE, 5.5e4: "ars48w5s-ra60k-seed1", 5.75e4: "ars48w5s-ra60k-seed1",
              6e4: "ars48w5s-ra60k-seed1", 6.25e4: "ars48w5s-ra60k-seed1", 6.5e4: "ars48w5s-ra65k-seed1",
              6.75e4: "ars48w5s-ra65k-seed1", 7e4: "ars48w5s-ra6875k-seed0", 7.25e4: "ars48w5s-ra725k-seed2",
-             7.5e4: "ars48w5s-ra75kb-seed2", 7.625e4: "ars48w5s-ra7625k-seed2"}
+             7.5e4: "ars48w5s-ra75kb-seed2", 7.625e4: "ars48w5s-ra7625k-seed2", 7.75e4: "ars48w5s-ra775kl-seed1"}
     chain = ",".join(f"{ra:g}={root / name}" for ra, name in names.items())
     out = ramp.main(["--ra", ",".join(f"{ra:g}" for ra in names), "--dt", "4e-4", "--cases", "", "--n-act", "48",
                      "--sensor-heights", NINE, "--schedule-models", chain, "--out", str(tmp_path)])
     (flat,) = [c for n, c in out["cases"].items() if n.endswith("plane means removed")]
-    assert flat["held_to"] == 7.625e4 and flat["stages"][-1]["held_map"]
+    assert flat["held_to"] == 7.75e4 and flat["stages"][-1]["held_map"]
     assert flat["stages"][-1]["ke"] < 1e-10 and abs(flat["stages"][-1]["dnu"]) < 1e-10
-    assert flat["stages"][-1]["ke_rate"] < -12.0
+    assert flat["stages"][-1]["ke_rate"] < -15.0
 
     heights = tuple(float(z) for z in NINE.split(","))
     want = {("ars9-ra525k-seed0", 5.25e4): -4.3, ("ars9-ra525k-seed0", 5.5e4): 9.9,
@@ -314,7 +317,7 @@ def test_shipped_48_point_learners_hold_7p625e4_from_the_rolls_along_the_route(r
             ("ars48w5s-ra65k-seed1", 6.5e4): -4.9, ("ars48w5s-ra65k-seed1", 6.75e4): -0.5,
             ("ars48w5s-ra6875k-seed0", 7e4): -5.4, ("ars48w5s-ra725k-seed2", 7.25e4): -2.9,
             ("ars48w5s-ra75kb-seed2", 7.5e4): -3.0, ("ars48w5s-ra75kb-seed2", 7.625e4): -1.4,
-            ("ars48w5s-ra7625k-seed2", 7.625e4): -2.7}
+            ("ars48w5s-ra7625k-seed2", 7.625e4): -2.7, ("ars48w5s-ra775kl-seed1", 7.75e4): -0.1}
     rate, unreached = {}, {}
     for name, ra in want:
         env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
@@ -324,6 +327,7 @@ def test_shipped_48_point_learners_hold_7p625e4_from_the_rolls_along_the_route(r
         unreached[ra] = su.max()
         rate[name, ra] = sigma[~np.isin(ks, ku)].max()
     assert rate == pytest.approx(want, abs=0.1)
+    assert -0.12 < rate["ars48w5s-ra775kl-seed1", 7.75e4] < -0.08  # stable, only just (k = 1)
     assert max(unreached.values()) < -445.0  # k = 24 and above: no law reaches them, none grows
 
 
