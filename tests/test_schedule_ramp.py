@@ -198,6 +198,27 @@ WINDOW_ONE_ROUTE = {
 5.25e4, one per Ra; their laws act on any number of points, so both routes below start so."""
 
 
+def shipped_law_rates(want, **kw):
+    """``(rate, unreached)``: each shipped RBCSuppress-v0 law's largest linear rate on the modes
+    it reaches at each ``(name, Ra)`` of ``want`` (the 64 x 33 plant at the learners' control
+    time, the nine sensor planes, more env keywords ``kw``), and per Ra the modes the lines do
+    not resolve with their open-loop rates (``unresolved_growth``: whatever the law)."""
+    from flowenvs.benchmark import SHIPPED_MODELS
+    from flowenvs.controllers import ProportionalController
+    from flowenvs.controllers.sb3_agent import SB3Agent
+
+    rate, unreached = {}, {}
+    for name, ra in want:
+        env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
+                       sensor_heights=tuple(float(z) for z in NINE.split(",")), **kw)
+        ks, sigma = ProportionalController.law_growth(env, SB3Agent.load(SHIPPED_MODELS / "RBCSuppress-v0" / name,
+                                                                         env=env).local_gains(env))
+        if ra not in unreached:
+            unreached[ra] = ProportionalController.unresolved_growth(env)
+        rate[name, ra] = sigma[~np.isin(ks, unreached[ra][0])].max()
+    return rate, unreached
+
+
 def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(ramp, tmp_path):
     """The shipped chain of nine-plane learners (training seed 2 of 3: PPO at 1e4 from the rolls,
     at 1.5e4 and 2e4 from small perturbations, the last with the log-quadratic reward, then ARS
@@ -227,8 +248,6 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
     the last stage holds because that mode, seeded only through the nonlinear terms, stays far
     below the others within it.  About 20 s."""
     from flowenvs.benchmark import SHIPPED_MODELS
-    from flowenvs.controllers import ProportionalController
-    from flowenvs.controllers.sb3_agent import SB3Agent
 
     root = SHIPPED_MODELS / "RBCSuppress-v0"
     names = {**WINDOW_ONE_ROUTE, 5.5e4: "ars9w3-ra55k-seed2", 5.75e4: "ars9w3-ra55k-seed2",
@@ -245,7 +264,6 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
     assert flat["stages"][-1]["ke_rate"] < -18.0
     assert raw["held_to"] == 1e4 and not raw["stages"][1]["held"]
 
-    heights = tuple(float(z) for z in NINE.split(","))
     # each law's largest linear rate at its Ra and at the next (ars9w3-*: stencils, local_gains (9, 3))
     want = {("ppo9-ra15k-seed2", 2e4): 15.0, ("ppo9-ra20k-seed2", 2e4): -4.2, ("ars9-ra22k-seed2", 2.25e4): -16.1,
             ("ars9-ra22k-seed2", 2.5e4): 7.5, ("ars9-ra25k-seed2", 2.5e4): -19.1, ("ars9-ra25k-seed2", 3e4): 6.4,
@@ -262,15 +280,7 @@ def test_shipped_nine_plane_learners_hold_7p5e4_from_the_rolls_along_the_route(r
             ("ars9w3s-ra70k-seed0", 7e4): -8.5, ("ars9w3s-ra70k-seed0", 7.25e4): 4.0,
             ("ars9w3s-ra725k-seed0", 7.25e4): -2.9, ("ars9w3s-ra725k-seed0", 7.5e4): 0.3,
             ("ars9w3s-ra75k-seed0", 7.5e4): -0.6, ("ars9w3s-ra75kb-seed2", 7.5e4): -1.7}
-    rate, unreached = {}, {}
-    for name, ra in want:
-        env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
-                       sensor_heights=heights)
-        ks, sigma = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))
-        if ra not in unreached:  # the modes the 32 points do not resolve, whatever the law
-            unreached[ra] = ProportionalController.unresolved_growth(env)
-        ku, su = unreached[ra]
-        rate[name, ra] = sigma[~np.isin(ks, ku)].max()  # on the modes the law reaches
+    rate, unreached = shipped_law_rates(want)
     assert rate == pytest.approx(want, abs=0.1)
     assert unreached.pop(7.5e4)[1].max() == pytest.approx(1.22, abs=0.01)  # k = 16 grows there
     assert all(su.max() < -5.0 for _, su in unreached.values())
@@ -295,8 +305,6 @@ def test_shipped_48_point_learners_hold_7p75e4_from_the_rolls_along_the_route(ra
     at 7e4, the 7.25e4 law -2.9, the 7.5e4 law -3.0 (-1.4 at 7.625e4), the 7.625e4 law -2.7, the
     7.75e4 law -0.1.  About 15-40 s."""
     from flowenvs.benchmark import SHIPPED_MODELS
-    from flowenvs.controllers import ProportionalController
-    from flowenvs.controllers.sb3_agent import SB3Agent
 
     root = SHIPPED_MODELS / "RBCSuppress-v0"
     names = {**WINDOW_ONE_ROUTE, 5.5e4: "ars48w5s-ra60k-seed1", 5.75e4: "ars48w5s-ra60k-seed1",
@@ -311,24 +319,16 @@ def test_shipped_48_point_learners_hold_7p75e4_from_the_rolls_along_the_route(ra
     assert flat["stages"][-1]["ke"] < 1e-10 and abs(flat["stages"][-1]["dnu"]) < 1e-10
     assert flat["stages"][-1]["ke_rate"] < -15.0
 
-    heights = tuple(float(z) for z in NINE.split(","))
     want = {("ars9-ra525k-seed0", 5.25e4): -4.3, ("ars9-ra525k-seed0", 5.5e4): 9.9,
             ("ars48w5s-ra60k-seed1", 5.5e4): -9.5, ("ars48w5s-ra60k-seed1", 6.25e4): -3.8,
             ("ars48w5s-ra65k-seed1", 6.5e4): -4.9, ("ars48w5s-ra65k-seed1", 6.75e4): -0.5,
             ("ars48w5s-ra6875k-seed0", 7e4): -5.4, ("ars48w5s-ra725k-seed2", 7.25e4): -2.9,
             ("ars48w5s-ra75kb-seed2", 7.5e4): -3.0, ("ars48w5s-ra75kb-seed2", 7.625e4): -1.4,
             ("ars48w5s-ra7625k-seed2", 7.625e4): -2.7, ("ars48w5s-ra775kl-seed1", 7.75e4): -0.1}
-    rate, unreached = {}, {}
-    for name, ra in want:
-        env = gym.make("RBCSuppress-v0", Ra=ra, nx=64, nz=33, dt=4e-4, control_interval=5, initial_state="modes",
-                       sensor_heights=heights, n_act=48, n_obs=48)
-        ks, sigma = ProportionalController.law_growth(env, SB3Agent.load(root / name, env=env).local_gains(env))
-        ku, su = ProportionalController.unresolved_growth(env)
-        unreached[ra] = su.max()
-        rate[name, ra] = sigma[~np.isin(ks, ku)].max()
+    rate, unreached = shipped_law_rates(want, n_act=48, n_obs=48)
     assert rate == pytest.approx(want, abs=0.1)
     assert -0.12 < rate["ars48w5s-ra775kl-seed1", 7.75e4] < -0.08  # stable, only just (k = 1)
-    assert max(unreached.values()) < -445.0  # k = 24 and above: no law reaches them, none grows
+    assert max(su.max() for _, su in unreached.values()) < -445.0  # k = 24 on: no law reaches them, none grows
 
 
 def test_float64_readings_are_the_plants_and_float32_their_rounding():
